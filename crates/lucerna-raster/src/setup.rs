@@ -1,0 +1,580 @@
+//! Triangle setup: trivial reject, homogeneous clipping, snapping to 16.8
+//! fixed point, culling, depth planes, and binning into screen tiles.
+
+use glam::{DVec4, Vec3, Vec4};
+
+use crate::types::{ClipDepth, CullMode, FrontFace};
+
+/// Sub-pixel bits of the fixed-point window coordinates (D3D11's 16.8).
+pub(crate) const SUBPIXEL_BITS: u32 = 8;
+/// One pixel in fixed point.
+pub(crate) const FIXED_ONE: i32 = 1 << SUBPIXEL_BITS;
+/// Half a pixel in fixed point (pixel centres).
+pub(crate) const FIXED_HALF: i32 = FIXED_ONE / 2;
+/// Largest supported target width and height (see the crate docs for the
+/// overflow bound that depends on it).
+pub const MAX_TARGET_SIZE: u32 = 1 << 20;
+/// How far (in pixels) the guard band reaches beyond each side of the
+/// viewport; triangles reaching further are clipped in x / y.
+pub const GUARD_BAND_PX: u32 = 1 << 15;
+/// Tile width in pixels.
+pub(crate) const TILE_W: u32 = 64;
+/// Tile height in pixels.
+pub(crate) const TILE_H: u32 = 64;
+/// Triangles per setup / binning chunk.
+pub(crate) const CHUNK: usize = 4096;
+/// `Prim::clip` value of an unclipped primitive.
+pub(crate) const NO_CLIP: u32 = u32::MAX;
+/// `Prim::flags`: the triangle is front facing.
+pub(crate) const FLAG_FRONT: u32 = 1;
+/// `Prim::flags`: vertices 1 and 2 were swapped to make the area positive.
+pub(crate) const FLAG_SWAPPED: u32 = 2;
+
+/// A set-up primitive: a triangle (or a piece of a clipped one) in window
+/// space, vertices ordered so that its doubled signed area is positive.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Prim {
+    /// Fixed-point (16.8) window x of the three vertices.
+    pub x: [i32; 3],
+    /// Fixed-point (16.8) window y (down) of the three vertices.
+    pub y: [i32; 3],
+    /// Window depth at vertex 0.
+    pub z0: f32,
+    /// Depth change per pixel in x.
+    pub dzdx: f32,
+    /// Depth change per pixel in y.
+    pub dzdy: f32,
+    /// Index of the submitted triangle.
+    pub triangle: u32,
+    /// `FLAG_*` bits.
+    pub flags: u32,
+    /// Index into the chunk's `ClipInfo` list, or `NO_CLIP`.
+    pub clip: u32,
+}
+
+/// What a clipped piece needs to map its own barycentrics back to the
+/// original triangle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ClipInfo {
+    /// Barycentrics (w.r.t. the original triangle) of each piece vertex.
+    pub barycentric: [Vec3; 3],
+    /// `1 / w` of each piece vertex.
+    pub inv_w: [f32; 3],
+}
+
+/// The target geometry, derived once per draw.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Viewport {
+    pub width: u32,
+    pub height: u32,
+    pub tiles_x: u32,
+    pub tiles_y: u32,
+    width_f: f32,
+    height_f: f32,
+    /// Guard band in NDC units: `|x / w| <= guard_x` stays inside.
+    guard_x: f32,
+    guard_y: f32,
+}
+
+impl Viewport {
+    /// `None` for an empty or oversized target.
+    pub fn new(width: u32, height: u32) -> Option<Viewport> {
+        if width == 0 || height == 0 || width > MAX_TARGET_SIZE || height > MAX_TARGET_SIZE {
+            return None;
+        }
+        let band = 2.0 * GUARD_BAND_PX as f32;
+        Some(Viewport {
+            width,
+            height,
+            tiles_x: width.div_ceil(TILE_W),
+            tiles_y: height.div_ceil(TILE_H),
+            width_f: width as f32,
+            height_f: height as f32,
+            guard_x: 1.0 + band / width as f32,
+            guard_y: 1.0 + band / height as f32,
+        })
+    }
+
+    /// Number of tiles.
+    pub fn tile_count(&self) -> usize {
+        self.tiles_x as usize * self.tiles_y as usize
+    }
+}
+
+/// Per-draw state the setup needs.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SetupState {
+    pub viewport: Viewport,
+    pub cull: CullMode,
+    pub front_face: FrontFace,
+    pub clip_depth: ClipDepth,
+}
+
+// Outcode bits. The first six are the view volume (trivial reject), the
+// rest (with near / far) say that the triangle must be clipped.
+const OUT_LEFT: u32 = 1;
+const OUT_RIGHT: u32 = 2;
+const OUT_BOTTOM: u32 = 4;
+const OUT_TOP: u32 = 8;
+const OUT_NEAR: u32 = 16;
+const OUT_FAR: u32 = 32;
+const OUT_GUARD_LEFT: u32 = 64;
+const OUT_GUARD_RIGHT: u32 = 128;
+const OUT_GUARD_BOTTOM: u32 = 256;
+const OUT_GUARD_TOP: u32 = 512;
+const OUT_W: u32 = 1024;
+const REJECT_MASK: u32 = OUT_LEFT | OUT_RIGHT | OUT_BOTTOM | OUT_TOP | OUT_NEAR | OUT_FAR;
+const CLIP_MASK: u32 = OUT_NEAR
+    | OUT_FAR
+    | OUT_GUARD_LEFT
+    | OUT_GUARD_RIGHT
+    | OUT_GUARD_BOTTOM
+    | OUT_GUARD_TOP
+    | OUT_W;
+
+#[inline(always)]
+fn outcode(p: Vec4, s: &SetupState) -> u32 {
+    let w = p.w;
+    let gx = s.viewport.guard_x * w;
+    let gy = s.viewport.guard_y * w;
+    let near = match s.clip_depth {
+        ClipDepth::NegativeOneToOne => p.z < -w,
+        ClipDepth::ZeroToOne => p.z < 0.0,
+    };
+    let bits = [
+        if p.x < -w { OUT_LEFT } else { 0 },
+        if p.x > w { OUT_RIGHT } else { 0 },
+        if p.y < -w { OUT_BOTTOM } else { 0 },
+        if p.y > w { OUT_TOP } else { 0 },
+        if near { OUT_NEAR } else { 0 },
+        if p.z > w { OUT_FAR } else { 0 },
+        if p.x < -gx { OUT_GUARD_LEFT } else { 0 },
+        if p.x > gx { OUT_GUARD_RIGHT } else { 0 },
+        if p.y < -gy { OUT_GUARD_BOTTOM } else { 0 },
+        if p.y > gy { OUT_GUARD_TOP } else { 0 },
+        if w <= 0.0 { OUT_W } else { 0 },
+    ];
+    bits.iter().fold(0, |a, b| a | b)
+}
+
+/// `floor(v + 0.5)` without SSE4.1 (`v` is bounded by the guard band).
+#[inline(always)]
+fn round_to_int(v: f32) -> i32 {
+    let s = v + 0.5;
+    let t = s as i32;
+    t - ((t as f32) > s) as i32
+}
+
+/// A vertex in window space: fixed-point x, y and depth.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WindowVertex {
+    pub x: i32,
+    pub y: i32,
+    pub z: f32,
+}
+
+/// Perspective division and viewport transform of one vertex with `w > 0`
+/// inside the guard band. Every vertex goes through this one function, so a
+/// vertex shared by two triangles snaps to the same point in both.
+#[inline(always)]
+pub(crate) fn project(p: Vec4, s: &SetupState) -> WindowVertex {
+    let inv_w = 1.0 / p.w;
+    let nx = p.x * inv_w;
+    let ny = p.y * inv_w;
+    let nz = p.z * inv_w;
+    let wx = (nx * 0.5 + 0.5) * s.viewport.width_f;
+    let wy = (0.5 - ny * 0.5) * s.viewport.height_f;
+    let z = match s.clip_depth {
+        ClipDepth::NegativeOneToOne => nz * 0.5 + 0.5,
+        ClipDepth::ZeroToOne => nz,
+    };
+    WindowVertex {
+        x: round_to_int(wx * FIXED_ONE as f32),
+        y: round_to_int(wy * FIXED_ONE as f32),
+        z: z.clamp(0.0, 1.0),
+    }
+}
+
+/// What happened to one submitted triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Outcome {
+    /// Culled, rejected, degenerate or invalid.
+    Culled,
+    /// Set up without clipping (possibly covering no pixel centre).
+    Drawn,
+    /// Clipped into zero or more pieces.
+    Clipped,
+}
+
+/// A vertex after the per-vertex pass: its outcode and, when it needs no
+/// clipping, its snapped window position.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ProjectedVertex {
+    pub x: i32,
+    pub y: i32,
+    pub z: f32,
+    pub code: u32,
+}
+
+/// Outcode bit of a vertex with a NaN or infinite coordinate.
+const OUT_NONFINITE: u32 = 2048;
+
+/// The per-vertex pass: classify, and project when no clipping is needed.
+/// Each vertex is projected once, however many triangles share it.
+#[inline]
+pub(crate) fn project_vertex(p: Vec4, s: &SetupState) -> ProjectedVertex {
+    if !p.is_finite() {
+        return ProjectedVertex { x: 0, y: 0, z: 0.0, code: OUT_NONFINITE };
+    }
+    let code = outcode(p, s);
+    if code & CLIP_MASK != 0 {
+        return ProjectedVertex { x: 0, y: 0, z: 0.0, code };
+    }
+    let v = project(p, s);
+    ProjectedVertex { x: v.x, y: v.y, z: v.z, code }
+}
+
+/// Sets up one triangle (indices already checked), appending its
+/// primitive(s) to `prims` (and clip records to `clips`).
+#[inline(always)]
+pub(crate) fn setup_triangle(
+    s: &SetupState,
+    triangle: u32,
+    idx: [u32; 3],
+    projected: &[ProjectedVertex],
+    position: &impl Fn(u32) -> Vec4,
+    prims: &mut Vec<Prim>,
+    clips: &mut Vec<ClipInfo>,
+) -> Outcome {
+    let v = idx.map(|i| projected[i as usize]);
+    let any = v[0].code | v[1].code | v[2].code;
+    if any & OUT_NONFINITE != 0 || v[0].code & v[1].code & v[2].code & REJECT_MASK != 0 {
+        return Outcome::Culled;
+    }
+    if any & CLIP_MASK == 0 {
+        let w = v.map(|v| WindowVertex { x: v.x, y: v.y, z: v.z });
+        return if emit(s, triangle, w, None, prims, clips) { Outcome::Drawn } else { Outcome::Culled };
+    }
+    clip_triangle(s, triangle, idx.map(position), any, prims, clips);
+    Outcome::Clipped
+}
+
+/// A polygon vertex during clipping: position and barycentrics w.r.t. the
+/// original triangle, in f64.
+#[derive(Clone, Copy, Debug)]
+struct ClipVert {
+    p: DVec4,
+    b: glam::DVec3,
+    /// Index 0..3 of an original vertex, so that it is projected from its
+    /// exact f32 input.
+    original: Option<usize>,
+}
+
+fn plane_distance(plane: u32, p: DVec4, s: &SetupState) -> f64 {
+    let gx = s.viewport.guard_x as f64;
+    let gy = s.viewport.guard_y as f64;
+    match plane {
+        OUT_NEAR => match s.clip_depth {
+            ClipDepth::NegativeOneToOne => p.z + p.w,
+            ClipDepth::ZeroToOne => p.z,
+        },
+        OUT_FAR => p.w - p.z,
+        OUT_GUARD_LEFT => p.x + gx * p.w,
+        OUT_GUARD_RIGHT => gx * p.w - p.x,
+        OUT_GUARD_BOTTOM => p.y + gy * p.w,
+        _ => gy * p.w - p.y,
+    }
+}
+
+fn clip_triangle(
+    s: &SetupState,
+    triangle: u32,
+    p: [Vec4; 3],
+    union: u32,
+    prims: &mut Vec<Prim>,
+    clips: &mut Vec<ClipInfo>,
+) {
+    const MAX: usize = 16;
+    let mut poly = [ClipVert {
+        p: DVec4::ZERO,
+        b: glam::DVec3::ZERO,
+        original: None,
+    }; MAX];
+    let mut next = poly;
+    let mut n = 3;
+    for i in 0..3 {
+        poly[i] = ClipVert {
+            p: p[i].as_dvec4(),
+            b: glam::DVec3::AXES[i],
+            original: Some(i),
+        };
+    }
+    let mut planes = union
+        & (OUT_NEAR
+            | OUT_FAR
+            | OUT_GUARD_LEFT
+            | OUT_GUARD_RIGHT
+            | OUT_GUARD_BOTTOM
+            | OUT_GUARD_TOP);
+    if union & OUT_W != 0 {
+        // w <= 0 somewhere: near and far together bound w >= 0.
+        planes |= OUT_NEAR | OUT_FAR;
+    }
+    for plane in [
+        OUT_NEAR,
+        OUT_FAR,
+        OUT_GUARD_LEFT,
+        OUT_GUARD_RIGHT,
+        OUT_GUARD_BOTTOM,
+        OUT_GUARD_TOP,
+    ] {
+        if planes & plane == 0 {
+            continue;
+        }
+        let mut m = 0;
+        for i in 0..n {
+            let a = poly[i];
+            let b = poly[(i + 1) % n];
+            let da = plane_distance(plane, a.p, s);
+            let db = plane_distance(plane, b.p, s);
+            let a_in = da >= 0.0;
+            let b_in = db >= 0.0;
+            if a_in {
+                next[m] = a;
+                m += 1;
+            }
+            if a_in != b_in {
+                // Always interpolate from the inside vertex, so an edge
+                // shared by two triangles is cut at the same point in both.
+                let (inside, outside, di, dout) =
+                    if a_in { (a, b, da, db) } else { (b, a, db, da) };
+                let t = di / (di - dout);
+                next[m] = ClipVert {
+                    p: inside.p + (outside.p - inside.p) * t,
+                    b: inside.b + (outside.b - inside.b) * t,
+                    original: None,
+                };
+                m += 1;
+            }
+        }
+        n = m;
+        std::mem::swap(&mut poly, &mut next);
+        if n < 3 {
+            return;
+        }
+    }
+    let mut verts = [WindowVertex { x: 0, y: 0, z: 0.0 }; MAX];
+    let mut inv_w = [0.0f32; MAX];
+    let mut bary = [Vec3::ZERO; MAX];
+    for i in 0..n {
+        let v = poly[i];
+        let pos = match v.original {
+            Some(k) => p[k],
+            None => v.p.as_vec4(),
+        };
+        if !(pos.is_finite() && pos.w > 0.0) {
+            return;
+        }
+        verts[i] = project(pos, s);
+        inv_w[i] = 1.0 / pos.w;
+        bary[i] = v.b.as_vec3();
+    }
+    for i in 1..n - 1 {
+        let idx = [0, i, i + 1];
+        let info = ClipInfo {
+            barycentric: idx.map(|k| bary[k]),
+            inv_w: idx.map(|k| inv_w[k]),
+        };
+        emit(s, triangle, idx.map(|k| verts[k]), Some(info), prims, clips);
+    }
+}
+
+/// Culls, orders and stores one window-space primitive; `false` if it was
+/// culled or degenerate.
+#[inline(always)]
+fn emit(
+    s: &SetupState,
+    triangle: u32,
+    mut v: [WindowVertex; 3],
+    clip: Option<ClipInfo>,
+    prims: &mut Vec<Prim>,
+    clips: &mut Vec<ClipInfo>,
+) -> bool {
+    let e1x = (v[1].x - v[0].x) as i64;
+    let e1y = (v[1].y - v[0].y) as i64;
+    let e2x = (v[2].x - v[0].x) as i64;
+    let e2y = (v[2].y - v[0].y) as i64;
+    let area2 = e1x * e2y - e1y * e2x;
+    if area2 == 0 {
+        return false;
+    }
+    // Window y points down, so counter-clockwise in NDC (y up) has a
+    // negative window-space area.
+    let ccw = area2 < 0;
+    let front = match s.front_face {
+        FrontFace::CounterClockwise => ccw,
+        FrontFace::Clockwise => !ccw,
+    };
+    match s.cull {
+        CullMode::None => {}
+        CullMode::Back => {
+            if !front {
+                return false;
+            }
+        }
+        CullMode::Front => {
+            if front {
+                return false;
+            }
+        }
+    }
+    let mut flags = if front { FLAG_FRONT } else { 0 };
+    let mut clip = clip;
+    if area2 < 0 {
+        v.swap(1, 2);
+        match &mut clip {
+            Some(info) => {
+                info.barycentric.swap(1, 2);
+                info.inv_w.swap(1, 2);
+            }
+            None => flags |= FLAG_SWAPPED,
+        }
+    }
+    let area2 = area2.unsigned_abs() as f64;
+    // Depth plane relative to vertex 0, in pixels.
+    let scale = 1.0 / FIXED_ONE as f64;
+    let (dx1, dy1) = (
+        (v[1].x - v[0].x) as f64 * scale,
+        (v[1].y - v[0].y) as f64 * scale,
+    );
+    let (dx2, dy2) = (
+        (v[2].x - v[0].x) as f64 * scale,
+        (v[2].y - v[0].y) as f64 * scale,
+    );
+    let det = area2 * scale * scale;
+    let dz1 = (v[1].z - v[0].z) as f64;
+    let dz2 = (v[2].z - v[0].z) as f64;
+    let dzdx = ((dz1 * dy2 - dz2 * dy1) / det) as f32;
+    let dzdy = ((dz2 * dx1 - dz1 * dx2) / det) as f32;
+    let clip_index = match clip {
+        Some(info) => {
+            clips.push(info);
+            (clips.len() - 1) as u32
+        }
+        None => NO_CLIP,
+    };
+    prims.push(Prim {
+        x: [v[0].x, v[1].x, v[2].x],
+        y: [v[0].y, v[1].y, v[2].y],
+        z0: v[0].z,
+        dzdx,
+        dzdy,
+        triangle,
+        flags,
+        clip: clip_index,
+    });
+    true
+}
+
+/// Inclusive pixel bounds `[x0, x1] × [y0, y1]` of the pixel centres a
+/// primitive can cover, clamped to the viewport; `None` if empty.
+#[inline(always)]
+pub(crate) fn pixel_bounds(p: &Prim, vp: &Viewport) -> Option<[u32; 4]> {
+    let min_x = p.x[0].min(p.x[1]).min(p.x[2]);
+    let max_x = p.x[0].max(p.x[1]).max(p.x[2]);
+    let min_y = p.y[0].min(p.y[1]).min(p.y[2]);
+    let max_y = p.y[0].max(p.y[1]).max(p.y[2]);
+    // Centre of pixel i is i * 256 + 128: first i with centre >= min.
+    let x0 = ((min_x - FIXED_HALF + FIXED_ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let x1 = ((max_x - FIXED_HALF) >> SUBPIXEL_BITS).min(vp.width as i32 - 1);
+    let y0 = ((min_y - FIXED_HALF + FIXED_ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let y1 = ((max_y - FIXED_HALF) >> SUBPIXEL_BITS).min(vp.height as i32 - 1);
+    (x0 <= x1 && y0 <= y1).then_some([x0 as u32, y0 as u32, x1 as u32, y1 as u32])
+}
+
+/// The primitives of one chunk of submitted triangles, binned into tiles in
+/// submission order.
+#[derive(Debug, Default)]
+pub(crate) struct Chunk {
+    pub prims: Vec<Prim>,
+    pub clips: Vec<ClipInfo>,
+    /// `items[offsets[t]..offsets[t + 1]]` are the prims touching tile `t`.
+    pub offsets: Vec<u32>,
+    pub items: Vec<u32>,
+    pub culled: u64,
+    pub clipped: u64,
+    /// Binning scratch: tile range of each prim, and fill cursors.
+    ranges: Vec<[u16; 4]>,
+    cursor: Vec<u32>,
+}
+
+/// Sets up and bins one chunk of triangles into `chunk`, reusing its
+/// allocations.
+pub(crate) fn build_chunk(
+    chunk: &mut Chunk,
+    s: &SetupState,
+    first_triangle: usize,
+    triangles: &[[u32; 3]],
+    projected: &[ProjectedVertex],
+    position: &impl Fn(u32) -> Vec4,
+) {
+    chunk.prims.clear();
+    chunk.clips.clear();
+    chunk.culled = 0;
+    chunk.clipped = 0;
+    let n = projected.len();
+    for (k, &tri) in triangles.iter().enumerate() {
+        if !tri.iter().all(|&i| (i as usize) < n) {
+            chunk.culled += 1;
+            continue;
+        }
+        let id = (first_triangle + k) as u32;
+        match setup_triangle(s, id, tri, projected, position, &mut chunk.prims, &mut chunk.clips) {
+            Outcome::Culled => chunk.culled += 1,
+            Outcome::Drawn => {}
+            Outcome::Clipped => chunk.clipped += 1,
+        }
+    }
+    bin_chunk(chunk, &s.viewport);
+}
+
+/// Counting sort of a chunk's prims into tiles (stable: submission order).
+fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
+    let tiles = vp.tile_count();
+    let tx = vp.tiles_x as usize;
+    let Chunk { prims, offsets, items, ranges, cursor, .. } = chunk;
+    ranges.clear();
+    offsets.clear();
+    offsets.resize(tiles + 1, 0);
+    for p in prims.iter() {
+        match pixel_bounds(p, vp) {
+            Some([x0, y0, x1, y1]) => {
+                let r = [(x0 / TILE_W) as u16, (y0 / TILE_H) as u16, (x1 / TILE_W) as u16, (y1 / TILE_H) as u16];
+                for ty in r[1]..=r[3] {
+                    for t in r[0]..=r[2] {
+                        offsets[ty as usize * tx + t as usize + 1] += 1;
+                    }
+                }
+                ranges.push(r);
+            }
+            None => ranges.push([1, 1, 0, 0]),
+        }
+    }
+    for t in 0..tiles {
+        offsets[t + 1] += offsets[t];
+    }
+    let total = offsets[tiles] as usize;
+    cursor.clear();
+    cursor.extend_from_slice(&offsets[..tiles]);
+    items.clear();
+    items.resize(total, 0);
+    for (i, r) in ranges.iter().enumerate() {
+        for ty in r[1]..=r[3] {
+            for t in r[0]..=r[2] {
+                let slot = &mut cursor[ty as usize * tx + t as usize];
+                items[*slot as usize] = i as u32;
+                *slot += 1;
+            }
+        }
+    }
+}

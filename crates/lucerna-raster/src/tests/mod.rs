@@ -1,0 +1,4 @@
+//! Unit tests that need crate internals (the deliberately broken edge rules).
+
+mod support;
+mod watertight;

@@ -1,0 +1,466 @@
+//! [`shade`]: the reflection model evaluated at one surface point. This file
+//! is the only place the equation is written.
+
+use glam::Vec3;
+
+use crate::light::{Light, unit_and_length};
+use crate::material::Material;
+
+/// Which specular lobe to use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Specular {
+    /// Phong's reflection vector, as the seed writes it: `max(r·v, 0)^α`
+    /// with `r = 2(n·l)n − l`, the reflection of the direction to the light
+    /// about the normal.
+    #[default]
+    Reflect,
+    /// Blinn's half vector, as OpenGL's fixed pipeline uses it:
+    /// `max(n·h, 0)^α` with `h = normalize(l + v)`. For the same α its lobe is
+    /// wider than [`Specular::Reflect`]'s (in the plane of incidence the angle
+    /// between n and h is half the angle between r and v).
+    Halfway,
+}
+
+/// The reflection model's result split into its parts, summed over all
+/// lights. [`shade`] is exactly [`ShadeTerms::total`] of [`shade_terms`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ShadeTerms {
+    /// The material's emission (added once).
+    pub emission: Vec3,
+    /// `Σ ka·La` (not attenuated).
+    pub ambient: Vec3,
+    /// `Σ f(d)·spot·kd·Ld·max(n·l, 0)`.
+    pub diffuse: Vec3,
+    /// `Σ f(d)·spot·ks·Ls·max(r·v, 0)^α` (or `max(n·h, 0)^α`), zero where n·l ≤ 0.
+    pub specular: Vec3,
+}
+
+impl ShadeTerms {
+    /// `emission + ambient + diffuse + specular`: what [`shade`] returns.
+    #[must_use]
+    #[inline]
+    pub fn total(&self) -> Vec3 {
+        self.emission + self.ambient + self.diffuse + self.specular
+    }
+}
+
+/// Evaluates the reflection model at one surface point and returns unclamped
+/// linear RGB:
+///
+/// `I = emission + Σ_lights [ ka·La + f(d)·spot·( kd·Ld·max(n·l, 0) + ks·Ls·max(r·v, 0)^α ) ]`
+///
+/// * `position`: the surface point, world space;
+/// * `normal`: the shading normal, expected unit length and used as given
+///   (not renormalised, so the caller decides; a zero normal gives ambient and
+///   emission only);
+/// * `eye`: the eye position, world space.
+///
+/// See the [crate documentation](crate) for the conventions and every
+/// degenerate case. Never allocates; never NaN for finite arguments.
+#[must_use]
+#[inline]
+pub fn shade(
+    material: &Material,
+    lights: &[Light],
+    specular: Specular,
+    position: Vec3,
+    normal: Vec3,
+    eye: Vec3,
+) -> Vec3 {
+    shade_terms(material, lights, specular, position, normal, eye).total()
+}
+
+/// [`shade`], with the emission, ambient, diffuse and specular sums kept
+/// apart (e.g. for a separate specular colour added after interpolation, or
+/// for inspecting one term). Same arguments and guarantees as [`shade`].
+#[must_use]
+#[inline]
+pub fn shade_terms(
+    material: &Material,
+    lights: &[Light],
+    specular: Specular,
+    position: Vec3,
+    normal: Vec3,
+    eye: Vec3,
+) -> ShadeTerms {
+    let mut terms = ShadeTerms {
+        emission: material.emission(),
+        ..ShadeTerms::default()
+    };
+    // The eye direction is needed only for the specular term; where the eye
+    // sits on the point it is undefined and there is no specular at all.
+    let to_eye = if material.has_specular() {
+        match unit_and_length(eye - position) {
+            (v, _) if v != Vec3::ZERO => Some(v),
+            _ => None,
+        }
+    } else {
+        None
+    };
+    let alpha = material.shininess();
+
+    for light in lights {
+        terms.ambient += material.ka() * light.ambient();
+
+        let (to_light, distance) = light.to_light(position);
+        // A light sitting on the point lights it head-on along its normal.
+        let l = if to_light == Vec3::ZERO {
+            normal
+        } else {
+            to_light
+        };
+        let n_dot_l = normal.dot(l);
+        // A NaN (from a non-finite normal) counts as facing away.
+        if n_dot_l.is_nan() || n_dot_l <= 0.0 {
+            continue;
+        }
+        let factor = light.falloff(to_light, distance);
+        if factor <= 0.0 {
+            continue;
+        }
+
+        // The weights are finite and positive, so a colour product that
+        // overflowed to +inf is never multiplied by 0 (no NaN).
+        let diffuse_weight = (n_dot_l * factor).min(f32::MAX);
+        if diffuse_weight > 0.0 {
+            terms.diffuse += material.kd() * light.diffuse() * diffuse_weight;
+        }
+
+        if let Some(v) = to_eye
+            && light.has_specular()
+        {
+            let cosine = match specular {
+                Specular::Reflect => (2.0 * n_dot_l * normal - l).dot(v),
+                Specular::Halfway => normal.dot((l + v).normalize_or_zero()),
+            };
+            // Clamped to [0, 1] (NaN to 0), so the power is at most 1 for any
+            // α. Outside the lobe the power is skipped: 0^α = 0, but 0^0 = 1.
+            let lobe = if cosine > 0.0 {
+                cosine.min(1.0).powf(alpha)
+            } else if alpha == 0.0 {
+                1.0
+            } else {
+                0.0
+            };
+            let specular_weight = lobe * factor;
+            if specular_weight > 0.0 {
+                terms.specular += material.ks() * light.specular() * specular_weight;
+            }
+        }
+    }
+    terms
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Attenuation, LightKind};
+
+    fn material(shininess: f32) -> Material {
+        Material::new(
+            Vec3::new(0.1, 0.2, 0.3),
+            Vec3::new(0.8, 0.4, 0.2),
+            Vec3::splat(0.5),
+            shininess,
+            Vec3::new(0.01, 0.0, 0.0),
+        )
+        .unwrap()
+    }
+
+    fn lamp(position: Vec3, attenuation: Attenuation) -> Light {
+        Light::new(
+            LightKind::Point {
+                position,
+                attenuation,
+            },
+            Vec3::splat(0.2),
+            Vec3::ONE,
+            Vec3::new(1.0, 0.5, 0.25),
+        )
+        .unwrap()
+    }
+
+    fn assert_close(actual: Vec3, expected: [f64; 3]) {
+        for i in 0..3 {
+            let error = (f64::from(actual[i]) - expected[i]).abs();
+            assert!(
+                error <= 1e-6 * expected[i].abs().max(1.0),
+                "channel {i}: {actual} vs {expected:?}"
+            );
+        }
+    }
+
+    /// A point light straight above a horizontal surface at d = 2 with the
+    /// attenuation (1, 0.09, 0.032): f = 1/1.308. The eye at 45° sees
+    /// r·v = cos 45°, so with α = 2 the Phong lobe is exactly 1/2, and Blinn's
+    /// n·h = cos 22.5° gives (1 + cos 45°)/2.
+    #[test]
+    fn known_answer_point_light_above_a_plane() {
+        let m = material(2.0);
+        let light = lamp(
+            Vec3::new(0.0, 2.0, 0.0),
+            Attenuation::new(1.0, 0.09, 0.032).unwrap(),
+        );
+        let eye = Vec3::new(3.0, 3.0, 0.0);
+        let f = 1.0 / (1.0 + 0.09 * 2.0 + 0.032 * 4.0);
+        let reflect_lobe = 0.5;
+        let halfway_lobe = (1.0 + 0.5f64.sqrt()) / 2.0;
+        let ka = [0.1, 0.2, 0.3];
+        let kd = [0.8, 0.4, 0.2];
+        let ls = [1.0, 0.5, 0.25];
+        let expected = |lobe: f64| {
+            [0, 1, 2].map(|i| {
+                let emission = if i == 0 { 0.01 } else { 0.0 };
+                emission + ka[i] * 0.2 + f * (kd[i] * 1.0 + 0.5 * ls[i] * lobe)
+            })
+        };
+        let reflect = shade(&m, &[light], Specular::Reflect, Vec3::ZERO, Vec3::Y, eye);
+        assert_close(reflect, expected(reflect_lobe));
+        let halfway = shade(&m, &[light], Specular::Halfway, Vec3::ZERO, Vec3::Y, eye);
+        assert_close(halfway, expected(halfway_lobe));
+        // The diffuse-only part: kd·Ld·f at normal incidence.
+        let terms = shade_terms(&m, &[light], Specular::Reflect, Vec3::ZERO, Vec3::Y, eye);
+        assert_close(terms.diffuse, kd.map(|k| k * f));
+        assert_eq!(terms.total(), reflect);
+    }
+
+    /// The back-light check: a light behind the surface must leave exactly
+    /// emission + ambient.
+    fn is_exactly_ambient(result: Vec3, m: &Material, light: &Light) -> bool {
+        result == m.emission() + m.ka() * light.ambient()
+    }
+
+    #[test]
+    fn a_light_behind_the_surface_gives_exactly_ambient() {
+        let m = material(8.0);
+        let light = lamp(Vec3::new(1.0, -0.5, 0.0), Attenuation::NONE);
+        let eye = Vec3::new(-10.0, 1.0, 0.0);
+        for mode in [Specular::Reflect, Specular::Halfway] {
+            let result = shade(&m, &[light], mode, Vec3::ZERO, Vec3::Y, eye);
+            assert!(is_exactly_ambient(result, &m, &light), "{mode:?}: {result}");
+        }
+
+        // Negative test: the check catches a model that forgets the n·l ≤ 0
+        // rule. Here r·v > 0 for the back light, so a variant computing the
+        // specular regardless would add a visible highlight.
+        let l = Vec3::new(1.0, -0.5, 0.0).normalize();
+        let v = eye.normalize();
+        let r = 2.0 * Vec3::Y.dot(l) * Vec3::Y - l;
+        assert!(Vec3::Y.dot(l) < 0.0 && r.dot(v) > 0.5);
+        let forgot_the_rule = m.emission()
+            + m.ka() * light.ambient()
+            + m.ks() * light.specular() * r.dot(v).powf(m.shininess());
+        assert!(!is_exactly_ambient(forgot_the_rule, &m, &light));
+    }
+
+    #[test]
+    fn a_light_on_the_surface_lights_it_head_on() {
+        let m = material(16.0);
+        let attenuation = Attenuation::new(2.0, 1.0, 1.0).unwrap();
+        let light = lamp(Vec3::new(1.0, 0.0, 1.0), attenuation);
+        let eye = Vec3::new(1.0, 4.0, 1.0);
+        let terms = shade_terms(
+            &m,
+            &[light],
+            Specular::Reflect,
+            light_position(&light),
+            Vec3::Y,
+            eye,
+        );
+        // l = n, f(0) = 1/a = 0.5; r = n = v so the lobe is 1.
+        assert_eq!(terms.diffuse, m.kd() * 0.5);
+        assert_eq!(terms.specular, m.ks() * light.specular() * 0.5);
+        // A zero normal at d = 0 still gives ambient only.
+        let zero = shade(
+            &m,
+            &[light],
+            Specular::Reflect,
+            light_position(&light),
+            Vec3::ZERO,
+            eye,
+        );
+        assert!(is_exactly_ambient(zero, &m, &light));
+    }
+
+    #[test]
+    fn a_light_just_above_the_surface_is_finite_and_continuous() {
+        let m = material(16.0);
+        let attenuation = Attenuation::new(2.0, 1.0, 1.0).unwrap();
+        let eye = Vec3::new(0.0, 4.0, 0.0);
+        let at_zero = {
+            let light = lamp(Vec3::ZERO, attenuation);
+            shade(&m, &[light], Specular::Reflect, Vec3::ZERO, Vec3::Y, eye)
+        };
+        for height in [1e-6, 1e-12, 1e-19, 1e-30] {
+            let light = lamp(Vec3::new(0.0, height, 0.0), attenuation);
+            let result = shade(&m, &[light], Specular::Reflect, Vec3::ZERO, Vec3::Y, eye);
+            assert!(result.is_finite());
+            assert!(
+                (result - at_zero).abs().max_element() < 1e-5,
+                "{height}: {result} vs {at_zero}"
+            );
+        }
+    }
+
+    /// A light inside a closed convex surface with outward normals reaches no
+    /// front face: every point gets exactly its ambient term.
+    #[test]
+    fn a_light_inside_a_closed_surface_gives_only_ambient() {
+        let m = material(8.0);
+        let light = lamp(
+            Vec3::new(0.1, -0.2, 0.05),
+            Attenuation::new(1.0, 0.09, 0.032).unwrap(),
+        );
+        let eye = Vec3::new(0.0, 0.0, 3.5);
+        for i in 0..500 {
+            let y = 1.0 - 2.0 * (i as f32 + 0.5) / 500.0;
+            let r = (1.0 - y * y).sqrt();
+            let phi = i as f32 * 2.399_963;
+            let n = Vec3::new(r * phi.cos(), y, r * phi.sin());
+            for mode in [Specular::Reflect, Specular::Halfway] {
+                let result = shade(&m, &[light], mode, n, n, eye);
+                assert!(is_exactly_ambient(result, &m, &light), "{n}");
+            }
+        }
+    }
+
+    fn light_position(light: &Light) -> Vec3 {
+        match *light.kind() {
+            LightKind::Point { position, .. } | LightKind::Spot { position, .. } => position,
+            LightKind::Directional { .. } => unreachable!("point lights only"),
+        }
+    }
+
+    #[test]
+    fn degenerate_normal_eye_and_exponents() {
+        let light = lamp(Vec3::new(0.0, 2.0, 0.0), Attenuation::NONE);
+        let m = material(30.0);
+        let eye = Vec3::new(0.0, 3.0, 0.0);
+        // Zero normal: ambient + emission only.
+        let zero = shade(&m, &[light], Specular::Reflect, Vec3::ZERO, Vec3::ZERO, eye);
+        assert!(is_exactly_ambient(zero, &m, &light));
+        // NaN normal: still ambient + emission, not NaN.
+        let nan = shade(&m, &[light], Specular::Halfway, Vec3::ZERO, Vec3::NAN, eye);
+        assert!(is_exactly_ambient(nan, &m, &light));
+        // Eye on the point: diffuse but no specular.
+        let terms = shade_terms(
+            &m,
+            &[light],
+            Specular::Reflect,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::ZERO,
+        );
+        assert_eq!(terms.specular, Vec3::ZERO);
+        assert_eq!(terms.diffuse, m.kd());
+        // α = 0: the lobe is 1 wherever n·l > 0, even with r·v < 0.
+        let flat = material(0.0);
+        let below = Vec3::new(5.0, 0.1, 0.0);
+        let lit_from_side = lamp(Vec3::new(-5.0, 0.1, 0.0), Attenuation::NONE);
+        let terms = shade_terms(
+            &flat,
+            &[lit_from_side],
+            Specular::Reflect,
+            Vec3::ZERO,
+            Vec3::Y,
+            below,
+        );
+        assert_eq!(terms.specular, flat.ks() * lit_from_side.specular());
+        // α = 1e4 (and the largest finite α) stay finite and in range.
+        for alpha in [1e4, f32::MAX] {
+            let m = material(alpha);
+            let t = shade_terms(&m, &[light], Specular::Reflect, Vec3::ZERO, Vec3::Y, eye);
+            assert!(t.specular.is_finite() && t.specular.cmple(m.ks() * light.specular()).all());
+        }
+    }
+
+    #[test]
+    fn directional_lights_are_not_attenuated() {
+        let m = material(4.0);
+        let sun = Light::new(
+            LightKind::Directional {
+                direction: Vec3::new(0.0, -1.0, -1.0),
+            },
+            Vec3::ZERO,
+            Vec3::ONE,
+            Vec3::ZERO,
+        )
+        .unwrap();
+        for position in [Vec3::ZERO, Vec3::new(1e6, 0.0, -1e6)] {
+            let terms = shade_terms(
+                &m,
+                &[sun],
+                Specular::Reflect,
+                position,
+                Vec3::Y,
+                position + Vec3::Y,
+            );
+            assert!((terms.diffuse - m.kd() * 0.5f32.sqrt()).abs().max_element() < 1e-6);
+            assert_eq!(terms.specular, Vec3::ZERO, "Ls = 0: no specular");
+        }
+    }
+
+    #[test]
+    fn a_point_outside_the_spot_cone_gets_ambient_only() {
+        let m = material(4.0);
+        let spot = Light::new(
+            LightKind::Spot {
+                position: Vec3::new(0.0, 2.0, 0.0),
+                direction: Vec3::NEG_Y,
+                attenuation: Attenuation::NONE,
+                inner_angle: 0.2,
+                outer_angle: 0.4,
+            },
+            Vec3::splat(0.3),
+            Vec3::ONE,
+            Vec3::ONE,
+        )
+        .unwrap();
+        let eye = Vec3::new(0.0, 5.0, 0.0);
+        let outside = Vec3::new(2.0, 0.0, 0.0); // 45° off the axis
+        let result = shade(&m, &[spot], Specular::Reflect, outside, Vec3::Y, eye);
+        assert!(is_exactly_ambient(result, &m, &spot));
+        let inside = shade_terms(&m, &[spot], Specular::Reflect, Vec3::ZERO, Vec3::Y, eye);
+        assert_eq!(inside.diffuse, m.kd());
+    }
+
+    #[test]
+    fn the_mirror_direction_is_the_peak_of_both_lobes() {
+        let m = material(50.0);
+        let light = lamp(Vec3::new(-2.0, 2.0, 0.0), Attenuation::NONE);
+        let mirror_eye = Vec3::new(3.0, 3.0, 0.0);
+        let peak = m.ks() * light.specular();
+        for mode in [Specular::Reflect, Specular::Halfway] {
+            let t = shade_terms(&m, &[light], mode, Vec3::ZERO, Vec3::Y, mirror_eye);
+            assert!((t.specular - peak).abs().max_element() < 1e-5, "{mode:?}");
+            let off = shade_terms(
+                &m,
+                &[light],
+                mode,
+                Vec3::ZERO,
+                Vec3::Y,
+                Vec3::new(3.0, 2.5, 0.5),
+            );
+            assert!(off.specular.x < t.specular.x, "{mode:?}");
+        }
+    }
+
+    #[test]
+    fn emission_is_added_once_and_no_lights_give_emission() {
+        let m = material(1.0);
+        assert_eq!(
+            shade(&m, &[], Specular::Reflect, Vec3::ZERO, Vec3::Y, Vec3::Y),
+            m.emission()
+        );
+        let light = lamp(Vec3::new(0.0, -1.0, 0.0), Attenuation::NONE);
+        let two = shade(
+            &m,
+            &[light, light],
+            Specular::Reflect,
+            Vec3::ZERO,
+            Vec3::Y,
+            Vec3::Y,
+        );
+        assert_eq!(two, m.emission() + m.ka() * light.ambient() * 2.0);
+    }
+}

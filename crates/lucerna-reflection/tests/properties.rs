@@ -1,0 +1,272 @@
+//! Property tests of the reflection model, with fixed seeds.
+
+use glam::{Quat, Vec3};
+use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, shade, shade_terms};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
+
+fn config(cases: u32) -> Config {
+    Config {
+        cases,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(0x006c_7563_6572_6e61),
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+fn color(max: f32) -> impl Strategy<Value = Vec3> {
+    (0.0..=max, 0.0..=max, 0.0..=max).prop_map(|(r, g, b)| Vec3::new(r, g, b))
+}
+
+fn point(extent: f32) -> impl Strategy<Value = Vec3> {
+    (-extent..extent, -extent..extent, -extent..extent).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+fn unit() -> impl Strategy<Value = Vec3> {
+    point(1.0)
+        .prop_filter("needs a direction", |v| v.length() > 0.1)
+        .prop_map(Vec3::normalize)
+}
+
+fn attenuation() -> impl Strategy<Value = Attenuation> {
+    (1e-3f32..4.0, 0.0f32..2.0, 0.0f32..2.0)
+        .prop_map(|(a, b, c)| Attenuation::new(a, b, c).expect("valid coefficients"))
+}
+
+fn material() -> impl Strategy<Value = Material> {
+    (
+        color(1.0),
+        color(1.0),
+        color(1.0),
+        prop_oneof![Just(0.0f32), Just(1e4f32), 0.0f32..1e4],
+        color(0.2),
+    )
+        .prop_map(|(ka, kd, ks, alpha, emission)| {
+            Material::new(ka, kd, ks, alpha, emission).expect("valid material")
+        })
+}
+
+fn kind() -> impl Strategy<Value = LightKind> {
+    prop_oneof![
+        (point(5.0), attenuation()).prop_map(|(position, attenuation)| LightKind::Point {
+            position,
+            attenuation
+        }),
+        unit().prop_map(|direction| LightKind::Directional { direction }),
+        (
+            point(5.0),
+            unit(),
+            attenuation(),
+            0.0f32..=1.0,
+            0.01f32..=core::f32::consts::FRAC_PI_2
+        )
+            .prop_map(
+                |(position, direction, attenuation, inner_share, outer_angle)| LightKind::Spot {
+                    position,
+                    direction,
+                    attenuation,
+                    inner_angle: inner_share * outer_angle,
+                    outer_angle,
+                }
+            ),
+    ]
+}
+
+fn light() -> impl Strategy<Value = Light> {
+    (kind(), color(1.0), color(2.0), color(2.0))
+        .prop_map(|(kind, la, ld, ls)| Light::new(kind, la, ld, ls).expect("valid light"))
+}
+
+fn mode() -> impl Strategy<Value = Specular> {
+    prop_oneof![Just(Specular::Reflect), Just(Specular::Halfway)]
+}
+
+/// Moves a light to the surface point (d = 0) or onto its tangent plane
+/// (grazing incidence), so the edge cases are drawn often.
+fn placed(light: Light, position: Vec3, normal: Vec3, placement: u8) -> Light {
+    let tangent = normal.any_orthonormal_vector();
+    let moved = |kind: LightKind, to: Vec3| match kind {
+        LightKind::Point { attenuation, .. } => LightKind::Point {
+            position: to,
+            attenuation,
+        },
+        LightKind::Spot {
+            direction,
+            attenuation,
+            inner_angle,
+            outer_angle,
+            ..
+        } => LightKind::Spot {
+            position: to,
+            direction,
+            attenuation,
+            inner_angle,
+            outer_angle,
+        },
+        LightKind::Directional { .. } => LightKind::Directional {
+            direction: -tangent,
+        },
+    };
+    let kind = match placement {
+        0 => moved(*light.kind(), position),
+        1 => moved(*light.kind(), position + tangent * 2.0),
+        _ => return light,
+    };
+    Light::new(kind, light.ambient(), light.diffuse(), light.specular()).expect("still valid")
+}
+
+fn scaled(light: &Light, k: f32) -> Light {
+    Light::new(
+        *light.kind(),
+        light.ambient() * k,
+        light.diffuse() * k,
+        light.specular() * k,
+    )
+    .expect("scaled colours stay valid")
+}
+
+fn rotated(light: &Light, rotation: Quat) -> Light {
+    let kind = match *light.kind() {
+        LightKind::Point {
+            position,
+            attenuation,
+        } => LightKind::Point {
+            position: rotation * position,
+            attenuation,
+        },
+        LightKind::Directional { direction } => LightKind::Directional {
+            direction: rotation * direction,
+        },
+        LightKind::Spot {
+            position,
+            direction,
+            attenuation,
+            inner_angle,
+            outer_angle,
+        } => LightKind::Spot {
+            position: rotation * position,
+            direction: rotation * direction,
+            attenuation,
+            inner_angle,
+            outer_angle,
+        },
+    };
+    Light::new(kind, light.ambient(), light.diffuse(), light.specular())
+        .expect("rotation keeps it valid")
+}
+
+fn close(a: Vec3, b: Vec3, relative: f32) -> bool {
+    (a - b)
+        .abs()
+        .cmple((a.abs().max(b.abs()) * relative).max(Vec3::splat(1e-5)))
+        .all()
+}
+
+proptest! {
+    #![proptest_config(config(256))]
+
+    #[test]
+    fn attenuation_is_one_at_none_and_never_increases(
+        a in attenuation(),
+        d0 in 0.0f32..1e3,
+        step in 0.0f32..1e3,
+    ) {
+        prop_assert_eq!(Attenuation::NONE.factor(d0), 1.0);
+        prop_assert_eq!(Attenuation::new(1.0, 0.0, 0.0).unwrap().factor(d0 + step), 1.0);
+        prop_assert!(a.factor(d0) >= a.factor(d0 + step));
+        prop_assert!(a.factor(d0) > 0.0 && a.factor(d0) <= 1.0 / a.constant());
+        prop_assert_eq!(a.factor(0.0), 1.0 / a.constant());
+    }
+
+    #[test]
+    fn output_is_finite_and_non_negative(
+        m in material(),
+        lights in prop::collection::vec(light(), 0..4),
+        mode in mode(),
+        position in point(3.0),
+        normal in unit(),
+        eye in point(6.0),
+        placement in 0u8..4,
+        eye_on_point in prop::bool::weighted(0.1),
+    ) {
+        let lights: Vec<Light> = lights.into_iter().map(|l| placed(l, position, normal, placement)).collect();
+        let eye = if eye_on_point { position } else { eye };
+        for n in [normal, Vec3::ZERO] {
+            let terms = shade_terms(&m, &lights, mode, position, n, eye);
+            for part in [terms.emission, terms.ambient, terms.diffuse, terms.specular] {
+                prop_assert!(part.is_finite() && part.cmpge(Vec3::ZERO).all(), "{:?}", terms);
+            }
+            prop_assert_eq!(terms.total(), shade(&m, &lights, mode, position, n, eye));
+        }
+    }
+
+    #[test]
+    fn each_light_contributes_linearly_in_its_colours(
+        m in material(),
+        light in light(),
+        other in light(),
+        mode in mode(),
+        position in point(3.0),
+        normal in unit(),
+        eye in point(6.0),
+        k in 0.0f32..8.0,
+    ) {
+        let contribution = |lights: &[Light]| shade(&m, lights, mode, position, normal, eye) - m.emission();
+        let one = contribution(&[light]);
+        prop_assert!(close(contribution(&[scaled(&light, k)]), one * k, 1e-5));
+        prop_assert!(close(contribution(&[light, other]), one + contribution(&[other]), 1e-5));
+    }
+
+    #[test]
+    fn rotating_the_whole_scene_changes_nothing(
+        ka in color(1.0), kd in color(1.0), ks in color(1.0), alpha in 0.0f32..200.0,
+        lights in prop::collection::vec(light(), 1..3),
+        mode in mode(),
+        position in point(3.0),
+        normal in unit(),
+        eye in point(6.0),
+        axis in unit(),
+        angle in -core::f32::consts::PI..core::f32::consts::PI,
+    ) {
+        let m = Material::new(ka, kd, ks, alpha, Vec3::ZERO).unwrap();
+        let rotation = Quat::from_axis_angle(axis, angle);
+        let turned: Vec<Light> = lights.iter().map(|l| rotated(l, rotation)).collect();
+        let before = shade(&m, &lights, mode, position, normal, eye);
+        let after = shade(&m, &turned, mode, rotation * position, rotation * normal, rotation * eye);
+        // f32 rounding of the rotated inputs, amplified near the spot edge and by α.
+        prop_assert!(close(before, after, 2e-3), "{} vs {}", before, after);
+    }
+
+    /// With α = 1 the specular term is the cosine itself. In the plane of n
+    /// and l the half-vector angle is exactly half the mirror angle,
+    /// cos 2θ_h = r·v; out of that plane it is larger (the Gram determinant of
+    /// n, l, v is ≥ 0), so 2(n·h)² − 1 ≤ r·v always.
+    #[test]
+    fn halfway_angle_is_half_the_mirror_angle_in_plane(
+        l in unit(),
+        v in unit(),
+        in_plane in prop::bool::ANY,
+    ) {
+        let n = Vec3::Y;
+        let l = if l.y < 0.0 { -l } else { l };
+        prop_assume!(n.dot(l) > 0.05);
+        let v = if in_plane {
+            // Project v into the plane spanned by n and l.
+            let across = n.cross(l).normalize();
+            (v - across * v.dot(across)).normalize()
+        } else {
+            v
+        };
+        prop_assume!(v.is_finite() && (l + v).length() > 0.05);
+        let m = Material::new(Vec3::ZERO, Vec3::ZERO, Vec3::ONE, 1.0, Vec3::ZERO).unwrap();
+        let sun = Light::new(LightKind::Directional { direction: -l }, Vec3::ZERO, Vec3::ZERO, Vec3::ONE).unwrap();
+        let lobe = |mode| shade_terms(&m, &[sun], mode, Vec3::ZERO, n, v).specular.x;
+        let (reflect, halfway) = (lobe(Specular::Reflect), lobe(Specular::Halfway));
+        let double_angle = 2.0 * halfway * halfway - 1.0;
+        prop_assert!(double_angle <= reflect + 1e-5, "{} > {}", double_angle, reflect);
+        if in_plane && reflect > 0.0 && halfway > 0.0 {
+            prop_assert!((double_angle - reflect).abs() < 1e-4, "{} vs {}", double_angle, reflect);
+        }
+    }
+}

@@ -1,0 +1,632 @@
+//! The three shading strategies as placements of
+//! [`lucerna_reflection::shade`] around the rasterizer.
+//!
+//! Every frame: (1) the vertex stage merges all objects into one vertex and
+//! triangle list in world space (positions by `world_from_object`, normals
+//! by its inverse transpose) with clip-space positions, in parallel in fixed
+//! chunks; (2) one draw call renders it. Flat lights each face the first time
+//! one of its fragments is shaded (an atomic per face caches the result, so
+//! a face is lit at most once and faces that produce no fragment are never
+//! lit); Gouraud lights each (shared, welded) vertex once in a parallel pass
+//! and interpolates the clamped colour; Phong uses the rasterizer's deferred
+//! mode, so every visible pixel is lit exactly once.
+
+use std::borrow::Cow;
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::Instant;
+
+use glam::{Mat3, Mat4, Vec3, Vec4};
+use lucerna_mesh::{Aabb, Weighting};
+use lucerna_raster::{Buffer2d, ClipVertex, Fragment, RasterConfig, Rasterizer, Visible};
+use lucerna_reflection::{Light, Material, Specular, shade};
+use rayon::prelude::*;
+
+use crate::{Camera, Encoding, FlatNormal, Frame, Method, RenderOptions, Scene, StageTimings};
+
+/// Vertices per parallel work item in the per-vertex passes.
+const VERTEX_CHUNK: usize = 4096;
+
+/// Renders one frame of `scene` with `options` (clamped into range first,
+/// see [`RenderOptions::clamped`]), on the current rayon thread pool.
+///
+/// Without supersampling the fragment stage writes the final 8-bit pixels
+/// directly; with `ssaa > 1` it renders a linear frame k× larger, resolves
+/// it with a box filter in linear light and encodes that (the linear frame
+/// is returned in [`Frame::linear`]). The output is bit-identical for any
+/// thread count.
+#[must_use]
+pub fn render(scene: &Scene, options: &RenderOptions) -> Frame {
+    render_impl(
+        scene,
+        &options.clamped(),
+        false,
+        NormalInterpolation::Renormalize,
+    )
+}
+
+/// Like [`render`], but always through the linear f32 frame, which is
+/// returned in [`Frame::linear`] (for EXR and 16-bit output).
+#[must_use]
+pub fn render_linear(scene: &Scene, options: &RenderOptions) -> Frame {
+    render_impl(
+        scene,
+        &options.clamped(),
+        true,
+        NormalInterpolation::Renormalize,
+    )
+}
+
+/// The camera a frame of `scene` uses at this aspect ratio: the scene's own,
+/// or one fitted to its bounds.
+#[must_use]
+pub fn scene_camera(scene: &Scene, aspect: f32) -> Camera {
+    scene.camera.unwrap_or_else(|| {
+        let (min, max) = scene
+            .bounds()
+            .unwrap_or((Vec3::splat(-1.0), Vec3::splat(1.0)));
+        Camera::fit(Aabb { min, max }, aspect)
+    })
+}
+
+/// Whether Phong renormalises the interpolated normal (always, outside the
+/// negative test that shows why).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum NormalInterpolation {
+    Renormalize,
+    #[cfg(test)]
+    Raw,
+}
+
+pub(crate) fn render_impl(
+    scene: &Scene,
+    options: &RenderOptions,
+    force_linear: bool,
+    normals: NormalInterpolation,
+) -> Frame {
+    crate::encode::warm_up();
+    let mut timings = StageTimings::default();
+    let ssaa = options.ssaa;
+    let (width, height) = (options.width, options.height);
+    let camera = scene_camera(scene, width as f32 / height as f32);
+
+    let start = Instant::now();
+    let geometry = Geometry::build(scene, &camera, width as f32 / height as f32);
+    timings.vertex_ms = ms_since(start);
+
+    let context = ShadeContext {
+        geometry: &geometry,
+        lights: &scene.lights,
+        specular: options.specular,
+        eye: camera.eye,
+        two_sided: options.two_sided,
+        flat_normal: options.flat_normal,
+        normals,
+    };
+    let rasterizer = Rasterizer::new(RasterConfig {
+        cull: options.cull,
+        ..RasterConfig::default()
+    });
+    let background = options.background.clamp(Vec3::ZERO, Vec3::ONE);
+
+    if ssaa == 1 && !force_linear {
+        let sink = Encoded(options.encoding);
+        let target = context.draw(
+            &rasterizer,
+            options.method,
+            &sink,
+            background,
+            width,
+            height,
+            &mut timings,
+        );
+        return Frame {
+            width,
+            height,
+            pixels: target.into_vec(),
+            encoding: options.encoding,
+            linear: None,
+            timings,
+        };
+    }
+
+    let sink = LinearSink;
+    let big = context.draw(
+        &rasterizer,
+        options.method,
+        &sink,
+        background,
+        width * ssaa,
+        height * ssaa,
+        &mut timings,
+    );
+    let start = Instant::now();
+    let linear = if ssaa == 1 {
+        big
+    } else {
+        resolve_box(&big, ssaa)
+    };
+    timings.resolve_ms = if ssaa == 1 { 0.0 } else { ms_since(start) };
+    let start = Instant::now();
+    let pixels = encode_frame(&linear, options.encoding);
+    timings.encode_ms = ms_since(start);
+    Frame {
+        width,
+        height,
+        pixels,
+        encoding: options.encoding,
+        linear: Some(linear),
+        timings,
+    }
+}
+
+fn ms_since(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+/// Box-filters a linear frame `k` times larger than the result.
+pub(crate) fn resolve_box(big: &Buffer2d<Vec3>, k: u32) -> Buffer2d<Vec3> {
+    let (width, height) = (big.width() / k, big.height() / k);
+    let k = k as usize;
+    let big_width = big.width() as usize;
+    let src = big.as_slice();
+    let scale = 1.0 / (k * k) as f32;
+    let mut out = Buffer2d::new(width, height, Vec3::ZERO);
+    out.as_mut_slice()
+        .par_chunks_mut(width.max(1) as usize)
+        .enumerate()
+        .for_each(|(y, row)| {
+            for (x, px) in row.iter_mut().enumerate() {
+                let mut sum = Vec3::ZERO;
+                for sy in 0..k {
+                    let base = (y * k + sy) * big_width + x * k;
+                    for sample in &src[base..base + k] {
+                        sum += *sample;
+                    }
+                }
+                *px = sum * scale;
+            }
+        });
+    out
+}
+
+/// Encodes a linear frame to opaque RGBA8, in parallel by rows.
+#[must_use]
+pub fn encode_frame(linear: &Buffer2d<Vec3>, encoding: Encoding) -> Vec<[u8; 4]> {
+    let mut out = vec![[0u8; 4]; linear.as_slice().len()];
+    out.par_chunks_mut(linear.width().max(1) as usize)
+        .zip(linear.as_slice().par_chunks(linear.width().max(1) as usize))
+        .for_each(|(dst, src)| {
+            for (d, s) in dst.iter_mut().zip(src) {
+                *d = encoding.encode_rgba8(*s);
+            }
+        });
+    out
+}
+
+/// How the fragment stage turns a clamped linear colour into a pixel, and
+/// how flat shading caches a face's pixel.
+trait PixelSink: Sync {
+    type Pixel: Copy + Send + Sync;
+    type Cell: Send + Sync;
+    fn pixel(&self, color: Vec3) -> Self::Pixel;
+    fn new_cell() -> Self::Cell;
+    fn cached(&self, cell: &Self::Cell, color: impl FnOnce() -> Vec3) -> Self::Pixel;
+}
+
+/// Straight to 8 bits: the face cache holds the packed RGBA8 pixel, which is
+/// never 0 because alpha is 255.
+struct Encoded(Encoding);
+
+impl PixelSink for Encoded {
+    type Pixel = [u8; 4];
+    type Cell = AtomicU32;
+
+    #[inline]
+    fn pixel(&self, color: Vec3) -> [u8; 4] {
+        self.0.encode_rgba8(color)
+    }
+
+    fn new_cell() -> AtomicU32 {
+        AtomicU32::new(0)
+    }
+
+    #[inline]
+    fn cached(&self, cell: &AtomicU32, color: impl FnOnce() -> Vec3) -> [u8; 4] {
+        let packed = cell.load(Ordering::Relaxed);
+        if packed != 0 {
+            return packed.to_le_bytes();
+        }
+        // Two threads may both compute a face's colour the first time; the
+        // value is a pure function of the face, so both store the same bits.
+        let pixel = self.pixel(color());
+        cell.store(u32::from_le_bytes(pixel), Ordering::Relaxed);
+        pixel
+    }
+}
+
+/// Linear f32 frame.
+struct LinearSink;
+
+impl PixelSink for LinearSink {
+    type Pixel = Vec3;
+    type Cell = OnceLock<Vec3>;
+
+    #[inline]
+    fn pixel(&self, color: Vec3) -> Vec3 {
+        // Interpolated clamped colours can exceed 1 by an ulp.
+        color.clamp(Vec3::ZERO, Vec3::ONE)
+    }
+
+    fn new_cell() -> OnceLock<Vec3> {
+        OnceLock::new()
+    }
+
+    #[inline]
+    fn cached(&self, cell: &OnceLock<Vec3>, color: impl FnOnce() -> Vec3) -> Vec3 {
+        *cell.get_or_init(color)
+    }
+}
+
+/// Which material each triangle uses.
+enum TriangleMaterials {
+    /// One object: every triangle uses material 0.
+    Single,
+    /// Per-triangle index into `Geometry::materials`.
+    PerTriangle(Vec<u32>),
+}
+
+/// A contiguous run of merged vertices that belong to one object.
+struct VertexSpan {
+    start: usize,
+    end: usize,
+    material: u32,
+}
+
+/// All objects merged into one vertex and triangle list, in world space.
+struct Geometry<'a> {
+    clip: Vec<Vec4>,
+    world_position: Cow<'a, [Vec3]>,
+    world_normal: Cow<'a, [Vec3]>,
+    triangles: Cow<'a, [[u32; 3]]>,
+    triangle_materials: TriangleMaterials,
+    spans: Vec<VertexSpan>,
+    materials: Vec<Material>,
+}
+
+/// The matrix that carries normals: the inverse transpose of the upper 3×3,
+/// or the 3×3 itself when it is singular (degenerate transforms flatten the
+/// object anyway).
+pub(crate) fn normal_from_object(world_from_object: Mat4) -> Mat3 {
+    let m = Mat3::from_mat4(world_from_object);
+    let det = m.determinant();
+    if det.is_finite() && det.abs() > f32::MIN_POSITIVE {
+        m.inverse().transpose()
+    } else {
+        m
+    }
+}
+
+impl<'a> Geometry<'a> {
+    fn build(scene: &'a Scene, camera: &Camera, aspect: f32) -> Geometry<'a> {
+        let clip_from_world = camera.clip_from_world(aspect);
+        let objects = &scene.objects;
+        let materials: Vec<Material> = objects.iter().map(|o| o.material).collect();
+
+        // Fast path: one object already in world space borrows its arrays.
+        if let [object] = objects.as_slice() {
+            let mesh = &object.mesh;
+            let m = object.world_from_object;
+            let identity = m == Mat4::IDENTITY;
+            let positions: Cow<'a, [Vec3]> = if identity {
+                Cow::Borrowed(mesh.positions())
+            } else {
+                Cow::Owned(
+                    mesh.positions()
+                        .par_iter()
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(|&p| m.transform_point3(p))
+                        .collect(),
+                )
+            };
+            let normals = world_normals(object, identity);
+            let clip = positions
+                .par_iter()
+                .with_min_len(VERTEX_CHUNK)
+                .map(|&p| clip_from_world * p.extend(1.0))
+                .collect();
+            let triangles = if Mat3::from_mat4(m).determinant() < 0.0 {
+                Cow::Owned(mesh.indices().iter().map(|&[a, b, c]| [a, c, b]).collect())
+            } else {
+                Cow::Borrowed(mesh.indices())
+            };
+            return Geometry {
+                clip,
+                world_position: positions,
+                world_normal: normals,
+                triangles,
+                triangle_materials: TriangleMaterials::Single,
+                spans: vec![VertexSpan {
+                    start: 0,
+                    end: mesh.vertex_count(),
+                    material: 0,
+                }],
+                materials,
+            };
+        }
+
+        let vertex_total: usize = objects.iter().map(|o| o.mesh.vertex_count()).sum();
+        let triangle_total: usize = objects.iter().map(|o| o.mesh.triangle_count()).sum();
+        let mut positions = Vec::with_capacity(vertex_total);
+        let mut normals = Vec::with_capacity(vertex_total);
+        let mut triangles = Vec::with_capacity(triangle_total);
+        let mut triangle_material = Vec::with_capacity(triangle_total);
+        let mut spans = Vec::with_capacity(objects.len());
+        for (index, object) in objects.iter().enumerate() {
+            let m = object.world_from_object;
+            let start = positions.len();
+            positions.par_extend(
+                object
+                    .mesh
+                    .positions()
+                    .par_iter()
+                    .with_min_len(VERTEX_CHUNK)
+                    .map(|&p| m.transform_point3(p)),
+            );
+            normals.extend_from_slice(&world_normals(object, m == Mat4::IDENTITY));
+            let offset = start as u32;
+            let flip = Mat3::from_mat4(m).determinant() < 0.0;
+            triangles.extend(object.mesh.indices().iter().map(|&[a, b, c]| {
+                if flip {
+                    [a + offset, c + offset, b + offset]
+                } else {
+                    [a + offset, b + offset, c + offset]
+                }
+            }));
+            triangle_material.extend(std::iter::repeat_n(
+                index as u32,
+                object.mesh.triangle_count(),
+            ));
+            spans.push(VertexSpan {
+                start,
+                end: positions.len(),
+                material: index as u32,
+            });
+        }
+        let clip = positions
+            .par_iter()
+            .with_min_len(VERTEX_CHUNK)
+            .map(|&p| clip_from_world * p.extend(1.0))
+            .collect();
+        Geometry {
+            clip,
+            world_position: Cow::Owned(positions),
+            world_normal: Cow::Owned(normals),
+            triangles: Cow::Owned(triangles),
+            triangle_materials: TriangleMaterials::PerTriangle(triangle_material),
+            spans,
+            materials,
+        }
+    }
+
+    #[inline]
+    fn material_of_triangle(&self, triangle: u32) -> &Material {
+        match &self.triangle_materials {
+            TriangleMaterials::Single => &self.materials[0],
+            TriangleMaterials::PerTriangle(index) => {
+                &self.materials[index[triangle as usize] as usize]
+            }
+        }
+    }
+}
+
+/// World-space unit normals of an object (computed with the default
+/// weighting if the mesh has none).
+fn world_normals(object: &crate::Object, identity: bool) -> Cow<'_, [Vec3]> {
+    let normals: Cow<'_, [Vec3]> = match object.mesh.normals() {
+        Some(n) => Cow::Borrowed(n),
+        None => Cow::Owned(object.mesh.vertex_normals(Weighting::default())),
+    };
+    if identity {
+        return normals;
+    }
+    let normal_matrix = normal_from_object(object.world_from_object);
+    Cow::Owned(
+        normals
+            .par_iter()
+            .with_min_len(VERTEX_CHUNK)
+            .map(|&n| (normal_matrix * n).normalize_or_zero())
+            .collect(),
+    )
+}
+
+/// Everything the shading closures need.
+struct ShadeContext<'g, 'a> {
+    geometry: &'g Geometry<'a>,
+    lights: &'g [Light],
+    specular: Specular,
+    eye: Vec3,
+    two_sided: bool,
+    flat_normal: FlatNormal,
+    normals: NormalInterpolation,
+}
+
+impl ShadeContext<'_, '_> {
+    /// The reflection model, clamped to [0, 1] (the display range).
+    #[inline]
+    fn lit(&self, material: &Material, position: Vec3, normal: Vec3) -> Vec3 {
+        shade(
+            material,
+            self.lights,
+            self.specular,
+            position,
+            normal,
+            self.eye,
+        )
+        .clamp(Vec3::ZERO, Vec3::ONE)
+    }
+
+    /// Flat: the face's one colour (back = lit with the flipped normal).
+    fn face_color(&self, triangle: u32, back: bool) -> Vec3 {
+        let g = self.geometry;
+        let [a, b, c] = g.triangles[triangle as usize].map(|i| i as usize);
+        let (pa, pb, pc) = (
+            g.world_position[a],
+            g.world_position[b],
+            g.world_position[c],
+        );
+        let normal = match self.flat_normal {
+            FlatNormal::VertexMean => {
+                (g.world_normal[a] + g.world_normal[b] + g.world_normal[c]).normalize_or_zero()
+            }
+            FlatNormal::Geometric => (pb - pa).cross(pc - pa).normalize_or_zero(),
+        };
+        let normal = if back { -normal } else { normal };
+        let centroid = (pa + pb + pc) / 3.0;
+        self.lit(g.material_of_triangle(triangle), centroid, normal)
+    }
+
+    /// Phong: the interpolated (renormalised) normal lit at the
+    /// interpolated position.
+    #[inline]
+    fn pixel_color(&self, visible: &Visible) -> Vec3 {
+        let g = self.geometry;
+        let [a, b, c] = g.triangles[visible.triangle as usize].map(|i| i as usize);
+        let w = visible.barycentric;
+        let position =
+            g.world_position[a] * w.x + g.world_position[b] * w.y + g.world_position[c] * w.z;
+        let mut normal =
+            g.world_normal[a] * w.x + g.world_normal[b] * w.y + g.world_normal[c] * w.z;
+        if self.normals == NormalInterpolation::Renormalize {
+            normal = normal.normalize_or_zero();
+        }
+        if self.two_sided && !visible.front_facing {
+            normal = -normal;
+        }
+        self.lit(g.material_of_triangle(visible.triangle), position, normal)
+    }
+
+    /// Gouraud: every vertex lit once, front (and, two-sided, back) colour.
+    fn vertex_colors(&self, back: bool) -> Vec<Vec3> {
+        let g = self.geometry;
+        let mut colors = Vec::with_capacity(g.clip.len());
+        for span in &g.spans {
+            let material = &g.materials[span.material as usize];
+            colors.par_extend(
+                g.world_position[span.start..span.end]
+                    .par_iter()
+                    .zip(&g.world_normal[span.start..span.end])
+                    .with_min_len(VERTEX_CHUNK)
+                    .map(|(&p, &n)| self.lit(material, p, if back { -n } else { n })),
+            );
+        }
+        colors
+    }
+
+    fn draw<S: PixelSink>(
+        &self,
+        rasterizer: &Rasterizer,
+        method: Method,
+        sink: &S,
+        background: Vec3,
+        width: u32,
+        height: u32,
+        timings: &mut StageTimings,
+    ) -> Buffer2d<S::Pixel> {
+        let g = self.geometry;
+        let clear = sink.pixel(background);
+        let mut target = Buffer2d::new(width, height, clear);
+        if g.triangles.is_empty() {
+            return target;
+        }
+        match method {
+            Method::Flat => {
+                let start = Instant::now();
+                let sides = if self.two_sided { 2 } else { 1 };
+                let cells: Vec<S::Cell> = (0..g.triangles.len() * sides)
+                    .into_par_iter()
+                    .with_min_len(VERTEX_CHUNK)
+                    .map(|_| S::new_cell())
+                    .collect();
+                let vertices: Vec<ClipVertex<()>> = g
+                    .clip
+                    .par_iter()
+                    .with_min_len(VERTEX_CHUNK)
+                    .map(|&position| ClipVertex {
+                        position,
+                        varying: (),
+                    })
+                    .collect();
+                timings.vertex_ms += ms_since(start);
+                let start = Instant::now();
+                let two_sided = self.two_sided;
+                let shader = |f: &Fragment<()>| {
+                    let back = two_sided && !f.front_facing;
+                    let cell = &cells[f.triangle as usize * sides + usize::from(back)];
+                    Some(sink.cached(cell, || self.face_color(f.triangle, back)))
+                };
+                rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
+                timings.raster_ms += ms_since(start);
+            }
+            Method::Gouraud => {
+                let start = Instant::now();
+                let front = self.vertex_colors(false);
+                let back = if self.two_sided {
+                    self.vertex_colors(true)
+                } else {
+                    Vec::new()
+                };
+                timings.shade_ms += ms_since(start);
+                if self.two_sided {
+                    let start = Instant::now();
+                    let vertices: Vec<ClipVertex<(Vec3, Vec3)>> = g
+                        .clip
+                        .par_iter()
+                        .zip(front.par_iter().zip(back.par_iter()))
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(|(&position, (&f, &b))| ClipVertex {
+                            position,
+                            varying: (f, b),
+                        })
+                        .collect();
+                    timings.vertex_ms += ms_since(start);
+                    let start = Instant::now();
+                    let shader = |f: &Fragment<(Vec3, Vec3)>| {
+                        Some(sink.pixel(if f.front_facing {
+                            f.varying.0
+                        } else {
+                            f.varying.1
+                        }))
+                    };
+                    rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
+                    timings.raster_ms += ms_since(start);
+                } else {
+                    let start = Instant::now();
+                    let vertices: Vec<ClipVertex<Vec3>> = g
+                        .clip
+                        .par_iter()
+                        .zip(front.par_iter())
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(|(&position, &color)| ClipVertex {
+                            position,
+                            varying: color,
+                        })
+                        .collect();
+                    timings.vertex_ms += ms_since(start);
+                    let start = Instant::now();
+                    let shader = |f: &Fragment<Vec3>| Some(sink.pixel(f.varying));
+                    rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
+                    timings.raster_ms += ms_since(start);
+                }
+            }
+            Method::Phong => {
+                let start = Instant::now();
+                let resolve =
+                    |_x: u32, _y: u32, visible: &Visible| sink.pixel(self.pixel_color(visible));
+                rasterizer.draw_deferred(&g.clip, &g.triangles, &resolve, clear, &mut target);
+                timings.raster_ms += ms_since(start);
+            }
+        }
+        target
+    }
+}
