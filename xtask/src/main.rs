@@ -3,6 +3,7 @@
 //!
 //! A thin dispatcher: every command lives in its own module.
 
+mod chart;
 mod normals;
 mod render_all;
 
@@ -24,6 +25,12 @@ const COMMANDS: &[(&str, &str, Command)] = &[
         "golden-image regression suite: every scene x method against assets/golden/ \
      (--bless, --tolerant, --filter, --threads)",
         render_all::run,
+    ),
+    (
+        "chart",
+        "speed against accuracy (issue 6, accuracy.md §6(2)): error vs triangles and vs time; \
+     writes docs/chart.csv, charts and accuracy-table.md (--quick, --no-timing, --baseline)",
+        chart::run,
     ),
 ];
 

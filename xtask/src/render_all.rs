@@ -36,8 +36,9 @@ compares each image with assets/golden/<scene>/<method>.png.
   --tolerant        allow at most 1 code on at most 0.1 % of pixels, mean FLIP
                     <= 0.005 and p99 FLIP <= 0.05 (default: bit-exact)
   --filter PATTERN  only cases whose \"scene/method\" contains PATTERN
-  --threads N       threads for the multi-threaded render (default: all cores);
-                    every case is also rendered with 1 thread and must match
+  --threads N       threads for the multi-threaded render (default: all cores,
+                    at least 2); every case is also rendered with 1 thread and
+                    must match
   -h, --help        this text
 
 Results: target/render-all/index.html (golden | actual | difference).";
@@ -63,7 +64,8 @@ fn parse_args(args: &[String]) -> Result<Command, String> {
         bless: false,
         rule: Rule::Exact,
         filter: None,
-        threads: std::thread::available_parallelism().map_or(1, usize::from),
+        // At least 2, so the determinism check always compares different thread counts.
+        threads: std::thread::available_parallelism().map_or(2, |n| n.get().max(2)),
     };
     let mut args = args.iter();
     while let Some(arg) = args.next() {
@@ -331,6 +333,9 @@ fn run_suite<R: Renderer>(
 
     let mut problems = Vec::new();
     let mut notes = Vec::new();
+    if options.threads == 1 {
+        notes.push("--threads 1: the determinism check compared two 1-thread renders".into());
+    }
     for stray in paths.goldens.stray(&expected)? {
         if options.bless && options.filter.is_none() {
             paths.goldens.remove_stray(&stray)?;
@@ -753,7 +758,7 @@ mod tests {
             panic!("should parse");
         };
         assert_eq!(o.rule, Rule::Tolerant);
-        assert!(o.threads >= 1);
+        assert!(o.threads >= 2);
         assert_eq!(parse_args(&args(&["--help"])), Ok(Command::Help));
         assert!(parse_args(&args(&["--threads", "0"])).is_err());
         assert!(parse_args(&args(&["--threads"])).is_err());

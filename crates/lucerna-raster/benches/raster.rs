@@ -16,7 +16,12 @@ struct Scene {
 }
 
 fn camera() -> Mat4 {
-    let proj = glam::camera::rh::proj::opengl::perspective(45f32.to_radians(), WIDTH as f32 / HEIGHT as f32, 0.1, 100.0);
+    let proj = glam::camera::rh::proj::opengl::perspective(
+        45f32.to_radians(),
+        WIDTH as f32 / HEIGHT as f32,
+        0.1,
+        100.0,
+    );
     let view = glam::camera::rh::view::look_at_mat4(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, Vec3::Y);
     proj * view
 }
@@ -29,7 +34,11 @@ fn sphere(name: &'static str, slices: u32, stacks: u32) -> Scene {
         let theta = std::f32::consts::PI * s as f32 / stacks as f32;
         for k in 0..slices {
             let phi = std::f32::consts::TAU * k as f32 / slices as f32;
-            let p = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            let p = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            );
             positions.push(clip_from_world * p.extend(1.0));
         }
     }
@@ -42,7 +51,12 @@ fn sphere(name: &'static str, slices: u32, stacks: u32) -> Scene {
     }
     for s in 1..stacks - 1 {
         for k in 0..slices {
-            let (a, b, c, d) = (ring(s, k), ring(s, k + 1), ring(s + 1, k), ring(s + 1, k + 1));
+            let (a, b, c, d) = (
+                ring(s, k),
+                ring(s, k + 1),
+                ring(s + 1, k),
+                ring(s + 1, k + 1),
+            );
             triangles.push([a, c, d]);
             triangles.push([a, d, b]);
         }
@@ -50,7 +64,11 @@ fn sphere(name: &'static str, slices: u32, stacks: u32) -> Scene {
     for k in 0..slices {
         triangles.push([south, ring(stacks - 1, k + 1), ring(stacks - 1, k)]);
     }
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 /// A full-screen grid of `nx` × `ny` quads (2 triangles each), z = 0.
@@ -70,7 +88,11 @@ fn grid(name: &'static str, nx: u32, ny: u32) -> Scene {
             triangles.extend([[a, a + 1, a + nx + 2], [a, a + nx + 2, a + nx + 1]]);
         }
     }
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 /// `count` large random triangles (about 0.3–1.2 of the screen height across).
@@ -89,11 +111,20 @@ fn large(name: &'static str, count: usize) -> Scene {
         let a0 = next() * std::f32::consts::TAU;
         for k in 0..3 {
             let a = a0 + k as f32 * 2.1;
-            positions.push(Vec4::new(cx + r * a.cos() * 0.5625, cy + r * a.sin(), z, 1.0));
+            positions.push(Vec4::new(
+                cx + r * a.cos() * 0.5625,
+                cy + r * a.sin(),
+                z,
+                1.0,
+            ));
         }
     }
     let triangles = lucerna_raster::sequential_triangles(positions.len());
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 /// `layers` full-screen quads, back to front (every layer passes the test).
@@ -103,10 +134,17 @@ fn fullscreen(name: &'static str, layers: u32) -> Scene {
     for l in 0..layers {
         let z = 0.9 - 1.8 * l as f32 / layers as f32;
         let base = positions.len() as u32;
-        positions.extend([(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vec4::new(x, y, z, 1.0)));
+        positions.extend(
+            [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(x, y)| Vec4::new(x, y, z, 1.0)),
+        );
         triangles.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
     }
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -120,12 +158,30 @@ fn bench(c: &mut Criterion) {
     ];
     let raster = Rasterizer::new(RasterConfig::default());
     for scene in &scenes {
-        let vertices: Vec<ClipVertex<()>> =
-            scene.positions.iter().map(|&position| ClipVertex { position, varying: () }).collect();
+        let vertices: Vec<ClipVertex<()>> = scene
+            .positions
+            .iter()
+            .map(|&position| ClipVertex {
+                position,
+                varying: (),
+            })
+            .collect();
         let mut depth = Buffer2d::new(WIDTH, HEIGHT, 1.0f32);
         let mut colour = Buffer2d::new(WIDTH, HEIGHT, 0u32);
-        let shaded = raster.draw(&vertices, &scene.triangles, &|_: &Fragment<()>| Some(0xff80_4020u32), 0, &mut colour);
-        let resolved = raster.draw_deferred(&scene.positions, &scene.triangles, &|_, _, v: &Visible| v.triangle, 0, &mut colour);
+        let shaded = raster.draw(
+            &vertices,
+            &scene.triangles,
+            &|_: &Fragment<()>| Some(0xff80_4020u32),
+            0,
+            &mut colour,
+        );
+        let resolved = raster.draw_deferred(
+            &scene.positions,
+            &scene.triangles,
+            &|_, _, v: &Visible| v.triangle,
+            0,
+            &mut colour,
+        );
         println!(
             "scene {}: {} triangles, {} culled, {} fragments shaded (forward), {} pixels resolved (deferred)",
             scene.name,
@@ -138,17 +194,38 @@ fn bench(c: &mut Criterion) {
         group.throughput(Throughput::Elements(scene.triangles.len() as u64));
         group.sample_size(10);
         for threads in [1usize, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             group.bench_function(BenchmarkId::new("depth", threads), |b| {
-                b.iter(|| pool.install(|| raster.draw_depth(&scene.positions, &scene.triangles, &mut depth)))
+                b.iter(|| {
+                    pool.install(|| {
+                        raster.draw_depth(&scene.positions, &scene.triangles, &mut depth)
+                    })
+                })
             });
             group.bench_function(BenchmarkId::new("flat_colour", threads), |b| {
                 let shader = |_: &Fragment<()>| Some(0xff80_4020u32);
-                b.iter(|| pool.install(|| raster.draw(&vertices, &scene.triangles, &shader, 0, &mut colour)))
+                b.iter(|| {
+                    pool.install(|| {
+                        raster.draw(&vertices, &scene.triangles, &shader, 0, &mut colour)
+                    })
+                })
             });
             group.bench_function(BenchmarkId::new("deferred", threads), |b| {
                 let resolve = |_, _, v: &Visible| v.triangle;
-                b.iter(|| pool.install(|| raster.draw_deferred(&scene.positions, &scene.triangles, &resolve, 0, &mut colour)))
+                b.iter(|| {
+                    pool.install(|| {
+                        raster.draw_deferred(
+                            &scene.positions,
+                            &scene.triangles,
+                            &resolve,
+                            0,
+                            &mut colour,
+                        )
+                    })
+                })
             });
         }
         group.finish();

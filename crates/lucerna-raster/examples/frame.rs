@@ -17,7 +17,12 @@ struct Scene {
 }
 
 fn camera() -> Mat4 {
-    let proj = glam::camera::rh::proj::opengl::perspective(45f32.to_radians(), WIDTH as f32 / HEIGHT as f32, 0.1, 100.0);
+    let proj = glam::camera::rh::proj::opengl::perspective(
+        45f32.to_radians(),
+        WIDTH as f32 / HEIGHT as f32,
+        0.1,
+        100.0,
+    );
     let view = glam::camera::rh::view::look_at_mat4(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, Vec3::Y);
     proj * view
 }
@@ -30,7 +35,11 @@ fn sphere(name: &'static str, slices: u32, stacks: u32) -> Scene {
         let theta = std::f32::consts::PI * s as f32 / stacks as f32;
         for k in 0..slices {
             let phi = std::f32::consts::TAU * k as f32 / slices as f32;
-            let p = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            let p = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            );
             positions.push(clip_from_world * p.extend(1.0));
         }
     }
@@ -43,7 +52,12 @@ fn sphere(name: &'static str, slices: u32, stacks: u32) -> Scene {
     }
     for s in 1..stacks - 1 {
         for k in 0..slices {
-            let (a, b, c, d) = (ring(s, k), ring(s, k + 1), ring(s + 1, k), ring(s + 1, k + 1));
+            let (a, b, c, d) = (
+                ring(s, k),
+                ring(s, k + 1),
+                ring(s + 1, k),
+                ring(s + 1, k + 1),
+            );
             triangles.push([a, c, d]);
             triangles.push([a, d, b]);
         }
@@ -51,7 +65,11 @@ fn sphere(name: &'static str, slices: u32, stacks: u32) -> Scene {
     for k in 0..slices {
         triangles.push([south, ring(stacks - 1, k + 1), ring(stacks - 1, k)]);
     }
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 /// A full-screen grid of `nx` × `ny` quads (2 triangles each), z = 0.
@@ -71,7 +89,11 @@ fn grid(name: &'static str, nx: u32, ny: u32) -> Scene {
             triangles.extend([[a, a + 1, a + nx + 2], [a, a + nx + 2, a + nx + 1]]);
         }
     }
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 /// `count` large random triangles (about 0.3–1.2 of the screen height across).
@@ -90,11 +112,20 @@ fn large(name: &'static str, count: usize) -> Scene {
         let a0 = next() * std::f32::consts::TAU;
         for k in 0..3 {
             let a = a0 + k as f32 * 2.1;
-            positions.push(Vec4::new(cx + r * a.cos() * 0.5625, cy + r * a.sin(), z, 1.0));
+            positions.push(Vec4::new(
+                cx + r * a.cos() * 0.5625,
+                cy + r * a.sin(),
+                z,
+                1.0,
+            ));
         }
     }
     let triangles = lucerna_raster::sequential_triangles(positions.len());
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 /// `layers` full-screen quads, back to front (every layer passes the test).
@@ -104,10 +135,17 @@ fn fullscreen(name: &'static str, layers: u32) -> Scene {
     for l in 0..layers {
         let z = 0.9 - 1.8 * l as f32 / layers as f32;
         let base = positions.len() as u32;
-        positions.extend([(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vec4::new(x, y, z, 1.0)));
+        positions.extend(
+            [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(x, y)| Vec4::new(x, y, z, 1.0)),
+        );
         triangles.extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
     }
-    Scene { name, positions, triangles }
+    Scene {
+        name,
+        positions,
+        triangles,
+    }
 }
 
 fn main() {
@@ -124,19 +162,41 @@ fn main() {
     let mode = arg(2, "depth");
     let threads: usize = arg(3, "1").parse().unwrap_or(1);
     let frames: usize = arg(4, "20").parse().unwrap_or(20);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     let raster = Rasterizer::new(RasterConfig::default());
-    let vertices: Vec<ClipVertex<()>> = scene.positions.iter().map(|&position| ClipVertex { position, varying: () }).collect();
+    let vertices: Vec<ClipVertex<()>> = scene
+        .positions
+        .iter()
+        .map(|&position| ClipVertex {
+            position,
+            varying: (),
+        })
+        .collect();
     let mut depth = Buffer2d::new(WIDTH, HEIGHT, 1.0f32);
     let mut colour = Buffer2d::new(WIDTH, HEIGHT, 0u32);
     let start = std::time::Instant::now();
     for _ in 0..frames {
         pool.install(|| match mode.as_str() {
             "flat_colour" => {
-                raster.draw(&vertices, &scene.triangles, &|_: &Fragment<()>| Some(0xff80_4020u32), 0, &mut colour);
+                raster.draw(
+                    &vertices,
+                    &scene.triangles,
+                    &|_: &Fragment<()>| Some(0xff80_4020u32),
+                    0,
+                    &mut colour,
+                );
             }
             "deferred" => {
-                raster.draw_deferred(&scene.positions, &scene.triangles, &|_, _, v: &Visible| v.triangle, 0, &mut colour);
+                raster.draw_deferred(
+                    &scene.positions,
+                    &scene.triangles,
+                    &|_, _, v: &Visible| v.triangle,
+                    0,
+                    &mut colour,
+                );
             }
             _ => {
                 raster.draw_depth(&scene.positions, &scene.triangles, &mut depth);
@@ -144,5 +204,8 @@ fn main() {
         });
     }
     let ms = start.elapsed().as_secs_f64() * 1e3 / frames as f64;
-    println!("{} {} threads={} wall {:.2} ms/frame", scene.name, mode, threads, ms);
+    println!(
+        "{} {} threads={} wall {:.2} ms/frame",
+        scene.name, mode, threads, ms
+    );
 }

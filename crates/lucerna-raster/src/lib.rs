@@ -75,6 +75,27 @@
 //!   rayon pool; per-pixel arithmetic does not depend on the tiling or the
 //!   thread count, so output is bit-identical for 1, 2 or N threads.
 //!
+//! # Pipeline
+//!
+//! 1. **Per vertex** (parallel): outcodes against the view volume and the
+//!    guard band; vertices that need no clipping are projected and snapped
+//!    once, however many triangles share them.
+//! 2. **Per triangle** (parallel, chunks of 4096 in submission order):
+//!    trivial reject, near / far / guard-band clipping only when needed,
+//!    snapped-area culling, a depth plane, and a counting sort of the
+//!    primitives into 64×64 tiles. Concatenating the chunks in order gives
+//!    per-tile lists in submission order, whatever the thread count.
+//! 3. **Per tile** (parallel): tile-local colour and depth (cleared per tile,
+//!    reused per thread, written to the target once); per primitive, 8×8
+//!    blocks are rejected or accepted whole from the edge values at their
+//!    corners, partial blocks test samples with exact incremental integer
+//!    stepping; the early depth test runs before any interpolation or
+//!    shading. [`Rasterizer::draw_deferred`] keeps only depth and a
+//!    primitive id per pixel, then resolves each covered pixel once.
+//!
+//! Besides the contract's entry points, [`Rasterizer::draw_depth`] renders
+//! depth only (a z pre-pass or shadow map).
+//!
 //! # Example
 //!
 //! ```

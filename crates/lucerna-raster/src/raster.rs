@@ -3,9 +3,8 @@
 use glam::Vec3;
 
 use crate::setup::{
-    FIXED_ONE, TILE_H,
-    ClipInfo, FIXED_HALF, FLAG_FRONT, FLAG_SWAPPED, NO_CLIP, Prim, SUBPIXEL_BITS, TILE_W, Viewport,
-    pixel_bounds,
+    ClipInfo, FIXED_HALF, FIXED_ONE, FLAG_FRONT, FLAG_SWAPPED, NO_CLIP, Prim, SUBPIXEL_BITS,
+    TILE_H, TILE_W, Viewport, pixel_bounds,
 };
 use crate::types::Interpolation;
 
@@ -206,7 +205,17 @@ pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
     macro_rules! visit {
         () => {
             |x: u32, y: u32, row_depth: f32, row: usize| {
-                visit_sample::<T, F>(p, rect, depth, depth_write, &mut on_pass, x, y, row_depth, row)
+                visit_sample::<T, F>(
+                    p,
+                    rect,
+                    depth,
+                    depth_write,
+                    &mut on_pass,
+                    x,
+                    y,
+                    row_depth,
+                    row,
+                )
             }
         };
     }
@@ -220,32 +229,55 @@ pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
         let mut bx = x0;
         while bx <= x1 {
             let bxe = (bx - bx % BLOCK + BLOCK - 1).min(x1);
-            let corners = [e.at_pixel(bx, by), e.at_pixel(bxe, by), e.at_pixel(bx, bye), e.at_pixel(bxe, bye)];
+            let corners = [
+                e.at_pixel(bx, by),
+                e.at_pixel(bxe, by),
+                e.at_pixel(bx, bye),
+                e.at_pixel(bxe, bye),
+            ];
             let mut reject = false;
             let mut accept = true;
             for i in 0..3 {
-                let lo = corners[0][i].min(corners[1][i]).min(corners[2][i]).min(corners[3][i]) - e.bias[i];
-                let hi = corners[0][i].max(corners[1][i]).max(corners[2][i]).max(corners[3][i]) - e.bias[i];
+                let lo = corners[0][i]
+                    .min(corners[1][i])
+                    .min(corners[2][i])
+                    .min(corners[3][i])
+                    - e.bias[i];
+                let hi = corners[0][i]
+                    .max(corners[1][i])
+                    .max(corners[2][i])
+                    .max(corners[3][i])
+                    - e.bias[i];
                 reject |= hi < 0;
                 accept &= lo >= 0;
             }
-            if accept && bxe - bx + 1 == BLOCK && bx % BLOCK == 0 {
-                // Whole aligned rows of 8: depths and tests as arrays (the
-                // same formula as `depth_in_row`, so the same bits).
-                let lane: [i32; 8] = std::array::from_fn(|k| k as i32 * FIXED_ONE);
+            if !reject && bxe - bx + 1 == BLOCK && bx % BLOCK == 0 {
+                // Whole aligned rows of 8 lanes: coverage, depth and test as
+                // arrays (exact integers; depth by the formula of
+                // `depth_in_row`, so the same bits as the scalar paths).
+                let lane_step: [[i64; 8]; 3] = std::array::from_fn(|i| {
+                    std::array::from_fn(|k| (e.a[i] << SUBPIXEL_BITS) * k as i64)
+                });
+                let mut start = e.at_pixel(bx, by);
+                for i in 0..3 {
+                    start[i] -= e.bias[i];
+                }
                 for y in by..=bye {
-                    let row_depth = depth_at_row(p, y);
-                    let row = ((y - rect.y0) * TILE_W + (bx - rect.x0)) as usize & (TILE_PIXELS - 1) & !7;
-                    let px0 = ((bx as i32) << SUBPIXEL_BITS) + FIXED_HALF - p.x[0];
-                    let z: [f32; 8] = std::array::from_fn(|k| {
-                        (row_depth + p.dzdx * ((px0 + lane[k]) as f32 * (1.0 / 256.0))).clamp(0.0, 1.0)
-                    });
-                    let stored: &mut [f32; 8] = (&mut depth[row..row + 8]).try_into().expect("8 lanes");
-                    let pass: [bool; 8] = std::array::from_fn(|k| T::passes(z[k], stored[k]));
-                    for k in 0..8 {
-                        if pass[k] && on_pass(row + k, bx + k as u32, y, z[k]) && depth_write {
-                            stored[k] = z[k];
-                        }
+                    let covered: [bool; 8] = if accept {
+                        [true; 8]
+                    } else {
+                        std::array::from_fn(|k| {
+                            ((start[0] + lane_step[0][k])
+                                | (start[1] + lane_step[1][k])
+                                | (start[2] + lane_step[2][k]))
+                                >= 0
+                        })
+                    };
+                    let row =
+                        ((y - rect.y0) * TILE_W + (bx - rect.x0)) as usize & (TILE_PIXELS - 1) & !7;
+                    row8::<T, F>(p, covered, bx, y, row, depth, depth_write, &mut on_pass);
+                    for i in 0..3 {
+                        start[i] += e.b[i] << SUBPIXEL_BITS;
                     }
                 }
             } else if accept {
@@ -263,6 +295,32 @@ pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
             bx = bxe + 1;
         }
         by = bye + 1;
+    }
+}
+
+/// Eight aligned samples of one row (`row` = tile index of the first).
+#[inline(always)]
+fn row8<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
+    p: &Prim,
+    covered: [bool; 8],
+    x: u32,
+    y: u32,
+    row: usize,
+    depth: &mut [f32],
+    depth_write: bool,
+    on_pass: &mut F,
+) {
+    let row_depth = depth_at_row(p, y);
+    let px0 = ((x as i32) << SUBPIXEL_BITS) + FIXED_HALF - p.x[0];
+    let z: [f32; 8] = std::array::from_fn(|k| {
+        (row_depth + p.dzdx * ((px0 + k as i32 * FIXED_ONE) as f32 * (1.0 / 256.0))).clamp(0.0, 1.0)
+    });
+    let stored: &mut [f32; 8] = (&mut depth[row..row + 8]).try_into().expect("8 lanes");
+    let pass: [bool; 8] = std::array::from_fn(|k| covered[k] & T::passes(z[k], stored[k]));
+    for k in 0..8 {
+        if pass[k] && on_pass(row + k, x + k as u32, y, z[k]) && depth_write {
+            stored[k] = z[k];
+        }
     }
 }
 
@@ -289,7 +347,13 @@ fn visit_sample<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
 /// Samples in `[x0, x1] × [y0, y1]` with per-sample edge tests (exact
 /// incremental integer stepping).
 #[inline(always)]
-fn partial(e: &Edges, [x0, y0, x1, y1]: [u32; 4], p: &Prim, rect: &TileRect, visit: &mut impl FnMut(u32, u32, f32, usize)) {
+fn partial(
+    e: &Edges,
+    [x0, y0, x1, y1]: [u32; 4],
+    p: &Prim,
+    rect: &TileRect,
+    visit: &mut impl FnMut(u32, u32, f32, usize),
+) {
     let step = [0, 1, 2].map(|i| e.a[i] << SUBPIXEL_BITS);
     let step_y = [0, 1, 2].map(|i| e.b[i] << SUBPIXEL_BITS);
     let mut start = e.at_pixel(x0, y0);
@@ -342,10 +406,7 @@ fn raster_prim_i32<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
             if inside {
                 let z = depth_in_row(p, depth_at_row(p, y), x);
                 let idx = ((y - rect.y0) * TILE_W + (x - rect.x0)) as usize;
-                if T::passes(z, depth[idx])
-                    && on_pass(idx, x, y, z)
-                    && depth_write
-                {
+                if T::passes(z, depth[idx]) && on_pass(idx, x, y, z) && depth_write {
                     depth[idx] = z;
                 }
             }

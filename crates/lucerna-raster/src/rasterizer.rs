@@ -6,13 +6,16 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 
 use crate::buffer::Buffer2d;
-use crate::raster::{EdgeRule, Edges, TILE_PIXELS, TileRect, Weights, front_facing, raster_prim, with_depth_test};
+use crate::raster::{
+    EdgeRule, Edges, TILE_PIXELS, TileRect, Weights, front_facing, raster_prim, with_depth_test,
+};
 use crate::setup::{
-    CHUNK, Chunk, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport, build_chunk, project_vertex,
+    CHUNK, Chunk, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport, build_chunk,
+    project_vertex,
 };
 use crate::types::{
-    ClipVertex, DepthTest, DrawStats, Fragment, FragmentShader, Interpolation, ProvokingVertex, RasterConfig,
-    Visible,
+    ClipVertex, DepthTest, DrawStats, Fragment, FragmentShader, Interpolation, ProvokingVertex,
+    RasterConfig, Visible,
 };
 use crate::varying::Varying;
 
@@ -36,7 +39,11 @@ struct Cache {
 
 impl Clone for Rasterizer {
     fn clone(&self) -> Rasterizer {
-        Rasterizer { config: self.config, rule: self.rule, cache: Mutex::default() }
+        Rasterizer {
+            config: self.config,
+            rule: self.rule,
+            cache: Mutex::default(),
+        }
     }
 }
 
@@ -48,7 +55,9 @@ impl PartialEq for Rasterizer {
 
 impl std::fmt::Debug for Rasterizer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Rasterizer").field("config", &self.config).finish_non_exhaustive()
+        f.debug_struct("Rasterizer")
+            .field("config", &self.config)
+            .finish_non_exhaustive()
     }
 }
 
@@ -165,7 +174,10 @@ impl Rasterizer {
     ) -> Built<'_> {
         let s = self.setup_state(viewport);
         let (mut projected, mut chunks) = match self.cache.lock() {
-            Ok(mut cache) => (std::mem::take(&mut cache.projected), std::mem::take(&mut cache.chunks)),
+            Ok(mut cache) => (
+                std::mem::take(&mut cache.projected),
+                std::mem::take(&mut cache.chunks),
+            ),
             Err(_) => (Vec::new(), Vec::new()),
         };
         (0..vertex_count)
@@ -174,14 +186,22 @@ impl Rasterizer {
             .map(|i| project_vertex(position(i as u32), &s))
             .collect_into_vec(&mut projected);
         chunks.resize_with(triangles.len().div_ceil(CHUNK), Chunk::default);
-        chunks.par_iter_mut().zip(triangles.par_chunks(CHUNK)).enumerate().for_each(|(i, (chunk, tris))| {
-            build_chunk(chunk, &s, i * CHUNK, tris, &projected, &position)
-        });
+        chunks
+            .par_iter_mut()
+            .zip(triangles.par_chunks(CHUNK))
+            .enumerate()
+            .for_each(|(i, (chunk, tris))| {
+                build_chunk(chunk, &s, i * CHUNK, tris, &projected, &position)
+            });
         for c in &chunks {
             stats.triangles_culled += c.culled;
             stats.triangles_clipped += c.clipped;
         }
-        Built { cache: &self.cache, projected, chunks }
+        Built {
+            cache: &self.cache,
+            projected,
+            chunks,
+        }
     }
 
     fn empty_stats(triangles: &[[u32; 3]]) -> DrawStats {
@@ -213,7 +233,13 @@ impl Rasterizer {
             stats.triangles_culled = stats.triangles_submitted;
             return stats;
         };
-        let built = self.build(vp, vertices.len(), triangles, |i| vertices[i as usize].position, &mut stats);
+        let built = self.build(
+            vp,
+            vertices.len(),
+            triangles,
+            |i| vertices[i as usize].position,
+            &mut stats,
+        );
         let clear_depth = self.config.clear_depth;
         stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
             .into_par_iter()
@@ -223,8 +249,16 @@ impl Rasterizer {
                 |(colour, depth), (t, mut rows)| {
                     colour.fill(clear);
                     depth.fill(clear_depth);
-                    let n = self
-                        .shade_tile(&built.chunks, t, &vp, vertices, triangles, shader, colour, depth);
+                    let n = self.shade_tile(
+                        &built.chunks,
+                        t,
+                        &vp,
+                        vertices,
+                        triangles,
+                        shader,
+                        colour,
+                        depth,
+                    );
                     store_tile(&mut rows, colour);
                     n
                 },
@@ -253,7 +287,13 @@ impl Rasterizer {
             stats.triangles_culled = stats.triangles_submitted;
             return stats;
         };
-        let built = self.build(vp, vertices.len(), triangles, |i| vertices[i as usize].position, &mut stats);
+        let built = self.build(
+            vp,
+            vertices.len(),
+            triangles,
+            |i| vertices[i as usize].position,
+            &mut stats,
+        );
         let Some(&fill) = target.as_slice().first() else {
             return stats;
         };
@@ -268,8 +308,16 @@ impl Rasterizer {
                 |(colour, depth), (t, (mut colour_rows, mut depth_rows))| {
                     load_tile(&colour_rows, colour);
                     load_tile(&depth_rows, depth);
-                    let n = self
-                        .shade_tile(&built.chunks, t, &vp, vertices, triangles, shader, colour, depth);
+                    let n = self.shade_tile(
+                        &built.chunks,
+                        t,
+                        &vp,
+                        vertices,
+                        triangles,
+                        shader,
+                        colour,
+                        depth,
+                    );
                     store_tile(&mut colour_rows, colour);
                     store_tile(&mut depth_rows, depth);
                     n
@@ -293,7 +341,13 @@ impl Rasterizer {
             stats.triangles_culled = stats.triangles_submitted;
             return stats;
         };
-        let built = self.build(vp, positions.len(), triangles, |i| positions[i as usize], &mut stats);
+        let built = self.build(
+            vp,
+            positions.len(),
+            triangles,
+            |i| positions[i as usize],
+            &mut stats,
+        );
         let clear_depth = self.config.clear_depth;
         let cfg = self.config;
         split_tiles(depth.as_mut_slice(), &vp)
@@ -397,7 +451,13 @@ impl Rasterizer {
             stats.triangles_culled = stats.triangles_submitted;
             return stats;
         };
-        let built = self.build(vp, positions.len(), triangles, |i| positions[i as usize], &mut stats);
+        let built = self.build(
+            vp,
+            positions.len(),
+            triangles,
+            |i| positions[i as usize],
+            &mut stats,
+        );
         let cfg = self.config;
         stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
             .into_par_iter()
@@ -438,7 +498,14 @@ impl Rasterizer {
                         }
                     });
                     resolve_tile(
-                        &built.chunks, refs, winner, &rect, positions, triangles, resolve, background,
+                        &built.chunks,
+                        refs,
+                        winner,
+                        &rect,
+                        positions,
+                        triangles,
+                        resolve,
+                        background,
                         &mut rows,
                     )
                 },

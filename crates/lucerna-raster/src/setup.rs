@@ -224,14 +224,29 @@ const OUT_NONFINITE: u32 = 2048;
 #[inline]
 pub(crate) fn project_vertex(p: Vec4, s: &SetupState) -> ProjectedVertex {
     if !p.is_finite() {
-        return ProjectedVertex { x: 0, y: 0, z: 0.0, code: OUT_NONFINITE };
+        return ProjectedVertex {
+            x: 0,
+            y: 0,
+            z: 0.0,
+            code: OUT_NONFINITE,
+        };
     }
     let code = outcode(p, s);
     if code & CLIP_MASK != 0 {
-        return ProjectedVertex { x: 0, y: 0, z: 0.0, code };
+        return ProjectedVertex {
+            x: 0,
+            y: 0,
+            z: 0.0,
+            code,
+        };
     }
     let v = project(p, s);
-    ProjectedVertex { x: v.x, y: v.y, z: v.z, code }
+    ProjectedVertex {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+        code,
+    }
 }
 
 /// Sets up one triangle (indices already checked), appending its
@@ -252,8 +267,16 @@ pub(crate) fn setup_triangle(
         return Outcome::Culled;
     }
     if any & CLIP_MASK == 0 {
-        let w = v.map(|v| WindowVertex { x: v.x, y: v.y, z: v.z });
-        return if emit(s, triangle, w, None, prims, clips) { Outcome::Drawn } else { Outcome::Culled };
+        let w = v.map(|v| WindowVertex {
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        });
+        return if emit(s, triangle, w, None, prims, clips) {
+            Outcome::Drawn
+        } else {
+            Outcome::Culled
+        };
     }
     clip_triangle(s, triangle, idx.map(position), any, prims, clips);
     Outcome::Clipped
@@ -529,7 +552,15 @@ pub(crate) fn build_chunk(
             continue;
         }
         let id = (first_triangle + k) as u32;
-        match setup_triangle(s, id, tri, projected, position, &mut chunk.prims, &mut chunk.clips) {
+        match setup_triangle(
+            s,
+            id,
+            tri,
+            projected,
+            position,
+            &mut chunk.prims,
+            &mut chunk.clips,
+        ) {
             Outcome::Culled => chunk.culled += 1,
             Outcome::Drawn => {}
             Outcome::Clipped => chunk.clipped += 1,
@@ -542,14 +573,26 @@ pub(crate) fn build_chunk(
 fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     let tiles = vp.tile_count();
     let tx = vp.tiles_x as usize;
-    let Chunk { prims, offsets, items, ranges, cursor, .. } = chunk;
+    let Chunk {
+        prims,
+        offsets,
+        items,
+        ranges,
+        cursor,
+        ..
+    } = chunk;
     ranges.clear();
     offsets.clear();
     offsets.resize(tiles + 1, 0);
     for p in prims.iter() {
         match pixel_bounds(p, vp) {
             Some([x0, y0, x1, y1]) => {
-                let r = [(x0 / TILE_W) as u16, (y0 / TILE_H) as u16, (x1 / TILE_W) as u16, (y1 / TILE_H) as u16];
+                let r = [
+                    (x0 / TILE_W) as u16,
+                    (y0 / TILE_H) as u16,
+                    (x1 / TILE_W) as u16,
+                    (y1 / TILE_H) as u16,
+                ];
                 for ty in r[1]..=r[3] {
                     for t in r[0]..=r[2] {
                         offsets[ty as usize * tx + t as usize + 1] += 1;

@@ -13,7 +13,13 @@ fn main() -> ExitCode {
                 let s = loaded.stats;
                 println!(
                     "{arg}: {} objects, {} triangles, {} vertices, {} lights; load {:.1} ms (normals {:.1} ms, {} computed)",
-                    s.objects, s.triangles, s.vertices, s.lights, s.load_ms, s.normals_ms, s.computed_normals
+                    s.objects,
+                    s.triangles,
+                    s.vertices,
+                    s.lights,
+                    s.load_ms,
+                    s.normals_ms,
+                    s.computed_normals
                 );
                 for note in &loaded.notes {
                     println!("  note: {note}");

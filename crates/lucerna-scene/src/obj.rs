@@ -2,10 +2,11 @@
 //!
 //! tobj does the parsing (`triangulate: true` = fan triangulation,
 //! `single_index: true` = one vertex per distinct (v, vt, vn) triple). Before
-//! tobj sees the text, [`scan_obj`] checks every face index and every
-//! position, so that bad files get a message with the line and column (tobj
-//! itself reports no positions, and a few malformed indices would overflow
-//! inside it).
+//! tobj sees the text, [`scan_obj`] checks every face index (a few malformed
+//! indices would overflow inside tobj). When tobj or the mesh rejects the
+//! file, a second, full scan (positions and normals too: malformed,
+//! non-finite, w = 0) finds the line and column for the message, since tobj
+//! itself reports no positions.
 //!
 //! A missing MTL library is a **warning** (a note; the objects get the
 //! default material): models are often passed around without it. A present
@@ -25,9 +26,9 @@ use crate::model::{LoadedModel, ModelObject, NamedMaterial, make_material, mesh_
 /// Loads an OBJ file from its text. `file` is used for messages and to find
 /// MTL libraries (relative to its folder).
 pub(crate) fn load_obj_source(file: &Path, text: &str) -> Result<LoadedModel, SceneError> {
-    let t0 = std::time::Instant::now();
-    scan_obj(file, text)?;
-    eprintln!("scan {:?}", t0.elapsed());
+    scan_obj(file, text, false)?;
+    // When tobj or the mesh rejects the file, the full scan finds the line.
+    let located = || scan_obj(file, text, true).err();
     let folder = file.parent().map(Path::to_path_buf).unwrap_or_default();
     let notes = RefCell::new(Vec::new());
     let mtl_error: RefCell<Option<SceneError>> = RefCell::new(None);
@@ -39,9 +40,9 @@ pub(crate) fn load_obj_source(file: &Path, text: &str) -> Result<LoadedModel, Sc
     };
     let loader = |name: &Path| load_mtl(file, &folder, name, &notes, &mtl_error);
     let (models, materials) =
-        tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, loader)
-            .map_err(|e| SceneError::new(file, format!("malformed OBJ: {e}")))?;
-    eprintln!("tobj {:?}", t0.elapsed());
+        tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &options, loader).map_err(|e| {
+            located().unwrap_or_else(|| SceneError::new(file, format!("malformed OBJ: {e}")))
+        })?;
     if let Some(error) = mtl_error.into_inner() {
         return Err(error);
     }
@@ -107,7 +108,8 @@ pub(crate) fn load_obj_source(file: &Path, text: &str) -> Result<LoadedModel, Sc
             .map(|c| [c[0], c[1], c[2]])
             .collect();
         let what = format!("object '{name}'");
-        let mut built = Mesh::new(positions, indices).map_err(|e| mesh_error(file, &what, e))?;
+        let mut built = Mesh::new(positions, indices)
+            .map_err(|e| located().unwrap_or_else(|| mesh_error(file, &what, e)))?;
         if !mesh.normals.is_empty() {
             if mesh.normals.len() == mesh.positions.len() {
                 let normals: Vec<Vec3> = mesh
@@ -117,7 +119,7 @@ pub(crate) fn load_obj_source(file: &Path, text: &str) -> Result<LoadedModel, Sc
                     .collect();
                 built = built
                     .with_normals(normals)
-                    .map_err(|e| mesh_error(file, &what, e))?;
+                    .map_err(|e| located().unwrap_or_else(|| mesh_error(file, &what, e)))?;
             } else {
                 notes.push(format!(
                     "{}: object '{name}' has normals on only some face vertices; they are ignored and computed",
@@ -153,7 +155,7 @@ pub(crate) fn load_obj_source(file: &Path, text: &str) -> Result<LoadedModel, Sc
         ));
     }
     if objects.is_empty() {
-        return Err(SceneError::new(file, "the OBJ file has no faces"));
+        return Err(located().unwrap_or_else(|| SceneError::new(file, "the OBJ file has no faces")));
     }
     let materials = tobj_materials
         .iter()
@@ -227,61 +229,71 @@ fn load_mtl(
 
 /// Words of a line with their 1-based character columns.
 fn words(line: &str) -> impl Iterator<Item = (usize, &str)> {
-    line.split_whitespace().map(move |w| {
-        let byte = w.as_ptr() as usize - line.as_ptr() as usize;
-        (line[..byte].chars().count() + 1, w)
-    })
+    line.split_whitespace()
+        .map(move |w| (column_of(line, w), w))
+}
+
+/// 1-based character column of `word`, a sub-slice of `line`.
+fn column_of(line: &str, word: &str) -> usize {
+    let byte = word.as_ptr() as usize - line.as_ptr() as usize;
+    line[..byte].chars().count() + 1
 }
 
 /// Checks what tobj does not report well: face indices (0, out of range,
 /// malformed) and positions and normals (malformed, non-finite, w = 0).
-pub(crate) fn scan_obj(file: &Path, text: &str) -> Result<(), SceneError> {
+///
+/// One pass, no allocation per line; columns are computed only for the
+/// error message. Face indices are always checked (a few malformed ones
+/// would overflow inside tobj); numbers only with `check_numbers`, which
+/// the loader sets when tobj or the mesh rejected the file, to find the
+/// line.
+pub(crate) fn scan_obj(file: &Path, text: &str, check_numbers: bool) -> Result<(), SceneError> {
     let mut counts = [0usize; 3]; // v, vt, vn defined so far
     for (number, line) in text.lines().enumerate() {
         let number = number + 1;
-        let mut words = words(line);
-        let Some((_, keyword)) = words.next() else {
+        let mut words = line.split_whitespace();
+        let Some(keyword) = words.next() else {
             continue;
         };
+        let at = |word: &str, problem: String| {
+            SceneError::at(file, number, column_of(line, word), problem)
+        };
         match keyword {
+            "v" | "vn" if !check_numbers => counts[if keyword == "v" { 0 } else { 2 }] += 1,
             "v" | "vn" => {
-                let what = if keyword == "v" {
+                let is_position = keyword == "v";
+                let what = if is_position {
                     "vertex position"
                 } else {
                     "normal"
                 };
-                let mut values = Vec::with_capacity(4);
-                for (column, word) in words.by_ref().take(if keyword == "v" { 4 } else { 3 }) {
+                let wanted = if is_position { 4 } else { 3 };
+                let mut found = 0;
+                let mut last = 1.0f32;
+                for word in words.by_ref().take(wanted) {
                     match word.parse::<f32>() {
-                        Ok(x) if x.is_finite() => values.push(x),
+                        Ok(x) if x.is_finite() => last = x,
                         Ok(_) => {
-                            return Err(SceneError::at(
-                                file,
-                                number,
-                                column,
-                                format!("non-finite {what} component '{word}'"),
-                            ));
+                            return Err(at(word, format!("non-finite {what} component '{word}'")));
                         }
                         Err(_) => {
-                            return Err(SceneError::at(
-                                file,
-                                number,
-                                column,
+                            return Err(at(
+                                word,
                                 format!("malformed {what}: '{word}' is not a number"),
                             ));
                         }
                     }
+                    found += 1;
                 }
-                if values.len() < 3 {
+                if found < 3 {
                     return Err(SceneError::at(
                         file,
                         number,
                         1,
-                        format!("malformed {what}: needs 3 numbers, found {}", values.len()),
+                        format!("malformed {what}: needs 3 numbers, found {found}"),
                     ));
                 }
-                if keyword == "v" && values.len() == 4 && words.next().is_none() && values[3] == 0.0
-                {
+                if is_position && found == 4 && words.next().is_none() && last == 0.0 {
                     return Err(SceneError::at(
                         file,
                         number,
@@ -289,12 +301,14 @@ pub(crate) fn scan_obj(file: &Path, text: &str) -> Result<(), SceneError> {
                         "vertex position with w = 0",
                     ));
                 }
-                counts[if keyword == "v" { 0 } else { 2 }] += 1;
+                counts[if is_position { 0 } else { 2 }] += 1;
             }
             "vt" => counts[1] += 1,
             "f" | "l" | "p" => {
-                for (column, word) in words {
-                    check_face_vertex(file, number, column, word, counts)?;
+                for word in words {
+                    if let Err(problem) = check_face_vertex(word, counts) {
+                        return Err(at(word, problem));
+                    }
                 }
             }
             _ => {}
@@ -303,71 +317,40 @@ pub(crate) fn scan_obj(file: &Path, text: &str) -> Result<(), SceneError> {
     Ok(())
 }
 
-fn check_face_vertex(
-    file: &Path,
-    line: usize,
-    column: usize,
-    word: &str,
-    counts: [usize; 3],
-) -> Result<(), SceneError> {
+fn check_face_vertex(word: &str, counts: [usize; 3]) -> Result<(), String> {
     const WHAT: [&str; 3] = ["vertex", "texture coordinate", "normal"];
     const PLURAL: [&str; 3] = ["vertices", "texture coordinates", "normals"];
-    let parts: Vec<&str> = word.split('/').collect();
-    if parts.len() > 3 || parts[0].is_empty() {
-        return Err(SceneError::at(
-            file,
-            line,
-            column,
-            format!("malformed face vertex '{word}' (expected v, v/vt, v//vn or v/vt/vn)"),
-        ));
-    }
-    for (k, part) in parts.iter().enumerate() {
+    let malformed =
+        || format!("malformed face vertex '{word}' (expected v, v/vt, v//vn or v/vt/vn)");
+    for (k, part) in word.split('/').enumerate() {
+        if k > 2 || (k == 0 && part.is_empty()) {
+            return Err(malformed());
+        }
         if part.is_empty() {
             continue;
         }
         let what = WHAT[k];
         let count = counts[k];
         let Ok(index) = part.parse::<i64>() else {
-            return Err(SceneError::at(
-                file,
-                line,
-                column,
-                format!("malformed face vertex '{word}': '{part}' is not an integer"),
+            return Err(format!(
+                "malformed face vertex '{word}': '{part}' is not an integer"
             ));
         };
+        if index != 0 && index.unsigned_abs() <= count as u64 {
+            continue;
+        }
+        if index == 0 {
+            return Err(format!("face refers to {what} 0 (OBJ indices start at 1)"));
+        }
         let counted = if count == 1 {
             format!("{count} {what} is")
         } else {
             format!("{count} {} are", PLURAL[k])
         };
-        if index == 0 {
-            return Err(SceneError::at(
-                file,
-                line,
-                column,
-                format!("face refers to {what} 0 (OBJ indices start at 1)"),
-            ));
-        }
-        if index > 0 && index.unsigned_abs() > count as u64 {
-            return Err(SceneError::at(
-                file,
-                line,
-                column,
-                format!(
-                    "face refers to {what} {index}, but only {counted} defined before this line"
-                ),
-            ));
-        }
-        if index < 0 && index.unsigned_abs() > count as u64 {
-            return Err(SceneError::at(
-                file,
-                line,
-                column,
-                format!(
-                    "face refers to {what} {index} (relative), but only {counted} defined before this line"
-                ),
-            ));
-        }
+        let relative = if index < 0 { " (relative)" } else { "" };
+        return Err(format!(
+            "face refers to {what} {index}{relative}, but only {counted} defined before this line"
+        ));
     }
     Ok(())
 }

@@ -35,7 +35,7 @@ impl Encoding {
     }
 
     /// Encodes linear RGB to opaque RGBA8.
-    #[inline]
+    #[inline(always)]
     #[must_use]
     pub fn encode_rgba8(self, color: Vec3) -> [u8; 4] {
         match self {
@@ -103,7 +103,7 @@ pub fn srgb8_reference(c: f32) -> u8 {
 }
 
 /// Linear 8-bit encoding: `round(255 · c)` after clamping to [0, 1] (NaN → 0).
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn linear8(c: f32) -> u8 {
     // `as u8` saturates and maps NaN to 0; +0.5 then truncation rounds half up.

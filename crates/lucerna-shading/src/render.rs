@@ -211,6 +211,8 @@ trait PixelSink: Sync {
     type Cell: Send + Sync;
     fn pixel(&self, color: Vec3) -> Self::Pixel;
     fn new_cell() -> Self::Cell;
+    /// A target of the right size whose contents the draw call overwrites.
+    fn uninitialised_target(width: u32, height: u32) -> Buffer2d<Self::Pixel>;
     fn cached(&self, cell: &Self::Cell, color: impl FnOnce() -> Vec3) -> Self::Pixel;
 }
 
@@ -229,6 +231,13 @@ impl PixelSink for Encoded {
 
     fn new_cell() -> AtomicU32 {
         AtomicU32::new(0)
+    }
+
+    fn uninitialised_target(width: u32, height: u32) -> Buffer2d<[u8; 4]> {
+        // All-zero pixels come from a zeroed allocation (no write pass).
+        let pixels = vec![[0u8; 4]; width as usize * height as usize];
+        Buffer2d::from_vec(width, height, pixels)
+            .unwrap_or_else(|| Buffer2d::new(width, height, [0; 4]))
     }
 
     #[inline]
@@ -260,6 +269,10 @@ impl PixelSink for LinearSink {
 
     fn new_cell() -> OnceLock<Vec3> {
         OnceLock::new()
+    }
+
+    fn uninitialised_target(width: u32, height: u32) -> Buffer2d<Vec3> {
+        Buffer2d::new(width, height, Vec3::ZERO)
     }
 
     #[inline]
@@ -535,10 +548,12 @@ impl ShadeContext<'_, '_> {
     ) -> Buffer2d<S::Pixel> {
         let g = self.geometry;
         let clear = sink.pixel(background);
-        let mut target = Buffer2d::new(width, height, clear);
         if g.triangles.is_empty() {
-            return target;
+            return Buffer2d::new(width, height, clear);
         }
+        // Every draw call clears each tile to `clear` itself, so the target
+        // only needs memory, not a first full-frame write.
+        let mut target = S::uninitialised_target(width, height);
         match method {
             Method::Flat => {
                 let start = Instant::now();

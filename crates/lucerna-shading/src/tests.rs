@@ -550,3 +550,24 @@ fn empty_scene_is_background() {
     let frame = render(&scene, &o);
     assert!(frame.pixels.iter().all(|&p| p == [128, 64, 255, 255]));
 }
+
+#[test]
+fn uncovered_pixels_get_the_background_for_every_method() {
+    let scene = AnchorSphere::LowPoly.scene();
+    let background = Vec3::new(0.2, 0.4, 0.6);
+    let expected = Encoding::Linear.encode_rgba8(background);
+    for method in Method::ALL {
+        for ssaa in [1, 2] {
+            let o = RenderOptions {
+                background,
+                ssaa,
+                ..options(64, 36, method)
+            };
+            let frame = render(&scene, &o);
+            for (x, y) in [(0, 0), (63, 0), (0, 35), (63, 35)] {
+                assert_eq!(frame.pixel(x, y), expected, "{method} ssaa {ssaa}");
+            }
+            assert_ne!(frame.pixel(32, 18), expected);
+        }
+    }
+}

@@ -1,7 +1,7 @@
 //! Crate tests: the truth protocol's sanity checks, the torus solver's
 //! residual, watertightness, conventions and determinism.
 
-use glam::{DVec3, Mat4, Quat, Vec3, Vec4};
+use glam::{DVec3, Mat4, Quat, Vec3};
 use lucerna_mesh::shapes;
 use lucerna_raster::CullMode;
 use lucerna_shading::{Camera, Method, RenderOptions, render_linear};
@@ -129,7 +129,8 @@ fn torus_and_ellipsoid_mesh_truth_converges_to_their_analytic_truth() {
         far: 20.0,
     };
     let size = 96;
-    let cases: [(Shape, fn(u32) -> lucerna_mesh::Mesh); 2] = [
+    type MeshOf = fn(u32) -> lucerna_mesh::Mesh;
+    let cases: [(Shape, MeshOf); 2] = [
         (
             Shape::Torus {
                 major_radius: 1.0,
@@ -152,8 +153,12 @@ fn torus_and_ellipsoid_mesh_truth_converges_to_their_analytic_truth() {
             .unwrap();
         let mut errors = Vec::new();
         for n in [12, 24, 48] {
-            let mesh = Surface::new(Shape::Mesh(mesh_of(n)), protocol::material(), Mat4::IDENTITY)
-                .unwrap();
+            let mesh = Surface::new(
+                Shape::Mesh(mesh_of(n)),
+                protocol::material(),
+                Mat4::IDENTITY,
+            )
+            .unwrap();
             let image = Tracer::new(vec![mesh], vec![protocol::light()], camera)
                 .render(&options(size, 2))
                 .unwrap();
@@ -261,7 +266,6 @@ fn primary_rays_follow_the_rasterizer_pixel_convention() {
     let top = rays.through(32.0, 0.5).direction;
     let bottom = rays.through(32.0, 39.5).direction;
     assert!(top.y > bottom.y);
-    let _ = Vec4::ZERO;
 }
 
 #[test]

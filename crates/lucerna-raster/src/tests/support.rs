@@ -50,7 +50,11 @@ pub fn uv_sphere(slices: u32, stacks: u32) -> TestMesh {
         let theta = std::f64::consts::PI * s as f64 / stacks as f64;
         for k in 0..slices {
             let phi = std::f64::consts::TAU * k as f64 / slices as f64;
-            positions.push(DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()));
+            positions.push(DVec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ));
         }
     }
     positions.push(-DVec3::Z);
@@ -62,7 +66,12 @@ pub fn uv_sphere(slices: u32, stacks: u32) -> TestMesh {
     }
     for s in 1..stacks - 1 {
         for k in 0..slices {
-            let (a, b, c, d) = (ring(s, k), ring(s, k + 1), ring(s + 1, k), ring(s + 1, k + 1));
+            let (a, b, c, d) = (
+                ring(s, k),
+                ring(s, k + 1),
+                ring(s + 1, k),
+                ring(s + 1, k + 1),
+            );
             triangles.push([a, c, d]);
             triangles.push([a, d, b]);
         }
@@ -70,7 +79,10 @@ pub fn uv_sphere(slices: u32, stacks: u32) -> TestMesh {
     for k in 0..slices {
         triangles.push([south, ring(stacks - 1, k + 1), ring(stacks - 1, k)]);
     }
-    TestMesh { positions, triangles }
+    TestMesh {
+        positions,
+        triangles,
+    }
 }
 
 /// Icosphere: subdivided icosahedron, vertices on the unit sphere.
@@ -94,10 +106,26 @@ pub fn icosphere(level: u32) -> TestMesh {
     .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
     .collect();
     let mut triangles: Vec<[u32; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..level {
         let mut cache = std::collections::HashMap::new();
@@ -116,7 +144,10 @@ pub fn icosphere(level: u32) -> TestMesh {
         }
         triangles = next;
     }
-    TestMesh { positions, triangles }
+    TestMesh {
+        positions,
+        triangles,
+    }
 }
 
 /// Per-sample fragment counts of one draw, split by facing.
@@ -135,13 +166,29 @@ impl Coverage {
 
 /// Draws with the production pipeline (no depth test) and counts every
 /// fragment per sample: additive coverage.
-pub fn coverage(rule: EdgeRule, width: u32, height: u32, clip: &[Vec4], triangles: &[[u32; 3]]) -> Coverage {
-    let config = RasterConfig { depth_test: DepthTest::Always, depth_write: false, ..RasterConfig::default() };
+pub fn coverage(
+    rule: EdgeRule,
+    width: u32,
+    height: u32,
+    clip: &[Vec4],
+    triangles: &[[u32; 3]],
+) -> Coverage {
+    let config = RasterConfig {
+        depth_test: DepthTest::Always,
+        depth_write: false,
+        ..RasterConfig::default()
+    };
     let raster = Rasterizer::new(config).with_rule(rule);
     let n = (width * height) as usize;
     let front: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(0)).collect();
     let back: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(0)).collect();
-    let vertices: Vec<ClipVertex<()>> = clip.iter().map(|&position| ClipVertex { position, varying: () }).collect();
+    let vertices: Vec<ClipVertex<()>> = clip
+        .iter()
+        .map(|&position| ClipVertex {
+            position,
+            varying: (),
+        })
+        .collect();
     let shader = |f: &Fragment<()>| -> Option<u8> {
         let i = (f.y * width + f.x) as usize;
         if f.front_facing { &front[i] } else { &back[i] }.fetch_add(1, Ordering::Relaxed);
@@ -158,7 +205,12 @@ pub fn coverage(rule: EdgeRule, width: u32, height: u32, clip: &[Vec4], triangle
 
 /// Clip position (w = 1) of a window-space point on a `width` × `height` target.
 pub fn clip_from_window(x: f64, y: f64, width: u32, height: u32) -> Vec4 {
-    Vec4::new((2.0 * x / width as f64 - 1.0) as f32, (1.0 - 2.0 * y / height as f64) as f32, 0.0, 1.0)
+    Vec4::new(
+        (2.0 * x / width as f64 - 1.0) as f32,
+        (1.0 - 2.0 * y / height as f64) as f32,
+        0.0,
+        1.0,
+    )
 }
 
 /// Clip positions of a mesh rotated by `rotation`, scaled to 0.9 NDC,

@@ -5,7 +5,9 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use glam::{DVec2, Vec4};
 
-use super::support::{Rng, TestMesh, clip_from_window, coverage, icosphere, orthographic, uv_sphere};
+use super::support::{
+    Rng, TestMesh, clip_from_window, coverage, icosphere, orthographic, uv_sphere,
+};
 use crate::raster::EdgeRule;
 
 /// Samples violating "0 + 0 or 1 + 1 front/back facets" on a closed mesh:
@@ -138,8 +140,12 @@ fn square_errors(side: f64, rule: EdgeRule) -> u64 {
         let (s, c) = angle.sin_cos();
         let rot = |u: DVec2| DVec2::new(c * u.x - s * u.y, s * u.x + c * u.y);
         let h = side / 2.0;
-        let corners = [(-h, -h), (h, -h), (h, h), (-h, h)].map(|(x, y)| centre + rot(DVec2::new(x, y)));
-        let clip: Vec<Vec4> = corners.iter().map(|p| clip_from_window(p.x, p.y, size, size)).collect();
+        let corners =
+            [(-h, -h), (h, -h), (h, h), (-h, h)].map(|(x, y)| centre + rot(DVec2::new(x, y)));
+        let clip: Vec<Vec4> = corners
+            .iter()
+            .map(|p| clip_from_window(p.x, p.y, size, size))
+            .collect();
         let inside = |p: DVec2| {
             let d = p - centre;
             let u = DVec2::new(c * d.x + s * d.y, -s * d.x + c * d.y);
@@ -153,7 +159,11 @@ fn square_errors(side: f64, rule: EdgeRule) -> u64 {
 #[test]
 fn rotated_squares_are_watertight() {
     for side in [100.0, 180.0, 260.0, 700.0] {
-        assert_eq!(square_errors(side, EdgeRule::TopLeft), 0, "square {side} px");
+        assert_eq!(
+            square_errors(side, EdgeRule::TopLeft),
+            0,
+            "square {side} px"
+        );
     }
 }
 
@@ -187,15 +197,25 @@ fn grid_errors(case: GridCase, rule: EdgeRule) -> u64 {
                 let u = DVec2::new((i as f64 - 2.0) * side, (j as f64 - 2.0) * side);
                 // Centred on the centre of pixel (128, 127): a shared vertex
                 // sits exactly on a sample, as do many edges at angle 0.
-                let p = DVec2::new(c * u.x - s * u.y, s * u.x + c * u.y) + DVec2::splat(1.0 / 256.0);
-                let w = if case == GridCase::Projected { rng.range(0.1, 4.0) } else { 1.0 };
+                let p =
+                    DVec2::new(c * u.x - s * u.y, s * u.x + c * u.y) + DVec2::splat(1.0 / 256.0);
+                let w = if case == GridCase::Projected {
+                    rng.range(0.1, 4.0)
+                } else {
+                    1.0
+                };
                 clip.push(Vec4::new((p.x * w) as f32, (p.y * w) as f32, 0.0, w as f32));
             }
         }
         let mut triangles = Vec::new();
         for j in 0..4u32 {
             for i in 0..4u32 {
-                let (a, b, cc, d) = (j * 5 + i, j * 5 + i + 1, (j + 1) * 5 + i, (j + 1) * 5 + i + 1);
+                let (a, b, cc, d) = (
+                    j * 5 + i,
+                    j * 5 + i + 1,
+                    (j + 1) * 5 + i,
+                    (j + 1) * 5 + i + 1,
+                );
                 match case {
                     GridCase::Reversed => triangles.extend([[a, b, cc], [b, d, cc]]),
                     _ => triangles.extend([[a, b, d], [a, d, cc]]),

@@ -1,0 +1,213 @@
+//! `cargo xtask chart`: speed against accuracy (issue 6, accuracy notes
+//! §2.1 and §6(2)).
+//!
+//! Sweeps the lat-long sphere (N ∈ {4 … 192}) and the icosphere (levels
+//! 1–6) against the analytic sphere, and two models (a tilted torus mesh and
+//! the Kenney taxi) against the ray cast of the same mesh, for every
+//! [`sweep::VARIANTS`] entry; measures interior and all-pixel error and the
+//! median frame time at 1 and 2 threads; writes `docs/chart.csv`, the charts
+//! (`docs/chart-error-vs-triangles.{svg,png}`,
+//! `docs/chart-error-vs-time.{svg,png}`) and `docs/accuracy-table.md`.
+//!
+//! `--baseline` instead rewrites `docs/chart-baseline.csv`, the small
+//! ratchet sweep that `cargo test -p xtask` recomputes.
+
+mod plot;
+mod report;
+mod sweep;
+#[cfg(test)]
+mod tests;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use report::{Row, accuracy_table, measure, to_csv};
+use sweep::{Plan, Protocol, Truth, VARIANTS, render_options};
+
+/// The ratchet sweep: N = 16 and 32 at 128² with 2 × 2 samples, no
+/// timing (seconds in the dev profile).
+pub(crate) fn ratchet_plan() -> Plan {
+    Plan {
+        protocol: Protocol {
+            size: 128,
+            samples_per_axis: 2,
+        },
+        lat_long: vec![16, 32],
+        icosphere: Vec::new(),
+        models: false,
+        timing: None,
+    }
+}
+
+/// The workspace root (the parent of the xtask crate).
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// Runs `plan`: every case × variant, in order, with progress on stderr
+/// when `verbose`.
+pub(crate) fn run_sweep(plan: &Plan, root: &Path, verbose: bool) -> Result<Vec<Row>, String> {
+    let cases = plan.cases(root)?;
+    let mut analytic_truth = None;
+    let mut rows = Vec::new();
+    for case in &cases {
+        let start = Instant::now();
+        let owned;
+        let truth = match case.truth {
+            Truth::AnalyticSphere => {
+                if analytic_truth.is_none() {
+                    analytic_truth = Some(case.truth_image(plan.protocol)?);
+                }
+                analytic_truth.as_ref().ok_or("no analytic truth")?
+            }
+            Truth::SameMesh => {
+                owned = case.truth_image(plan.protocol)?;
+                &owned
+            }
+        };
+        let coverage = case.raster_coverage(plan.protocol);
+        let scene = case.scene();
+        let options = render_options(plan.protocol);
+        for variant in VARIANTS {
+            let frame = (variant.render)(&scene, &options);
+            let metrics = measure(truth, &frame, &coverage)?;
+            let ms = match &plan.timing {
+                Some(timing) => sweep::time_frames(&scene, variant, timing)?,
+                None => Vec::new(),
+            };
+            rows.push(Row {
+                family: case.family.to_owned(),
+                case: case.name.clone(),
+                param: case.param,
+                triangles: case.mesh.triangle_count(),
+                method: variant.name.to_owned(),
+                metrics,
+                ms,
+            });
+        }
+        if verbose {
+            let summary: Vec<String> = rows
+                .iter()
+                .filter(|r| r.case == case.name)
+                .map(|r| format!("{} {:.3}", r.method, r.metrics.interior_code_rmse))
+                .collect();
+            eprintln!(
+                "  {:<14} {:>7} tris  interior code RMSE: {}  ({:.1} s)",
+                case.name,
+                case.mesh.triangle_count(),
+                summary.join(", "),
+                start.elapsed().as_secs_f64()
+            );
+        }
+    }
+    Ok(rows)
+}
+
+/// Largest relative growth of an error over the committed baseline.
+pub(crate) const RATCHET_TOLERANCE: f64 = 0.10;
+
+/// Recomputes the ratchet sweep and compares it with the committed
+/// `docs/chart-baseline.csv`.
+pub(crate) fn check_baseline(root: &Path) -> Result<(), String> {
+    let path = root.join("docs/chart-baseline.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let baseline = report::from_csv(&text)?;
+    let measured = run_sweep(&ratchet_plan(), root, false)?;
+    let regressions = report::ratchet(&baseline, &measured, RATCHET_TOLERANCE);
+    if regressions.is_empty() {
+        eprintln!("ratchet: {} points within 10 % of {}", baseline.len(), path.display());
+        Ok(())
+    } else {
+        Err(regressions
+            .iter()
+            .map(|r| format!("{} {}: {:.6} > baseline {:.6} + 10 %", r.point, r.metric, r.measured, r.baseline))
+            .collect::<Vec<_>>()
+            .join("\n"))
+    }
+}
+
+fn write(path: &Path, contents: &str) -> Result<(), String> {
+    std::fs::write(path, contents).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+const USAGE: &str = "usage: cargo xtask chart [--quick] [--no-timing] [--out DIR] [--baseline | --check]
+  --quick      N in {4, 8, 16, 32, 64}, icosphere levels 1-4 (CI-sized)
+  --no-timing  skip the timing renders (times left empty)
+  --out DIR    write into DIR instead of docs/
+  --baseline   rewrite docs/chart-baseline.csv (the ratchet of cargo test -p xtask) and stop
+  --check      recompute the ratchet sweep, compare with docs/chart-baseline.csv (+10 % max) and stop";
+
+/// Entry point of `cargo xtask chart`.
+pub(crate) fn run(args: &[String]) -> Result<(), String> {
+    let mut plan = Plan::full();
+    let mut out = workspace_root().join("docs");
+    let mut baseline = false;
+    let mut check = false;
+    let mut how = String::from("cargo xtask chart");
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--quick" => {
+                plan = Plan {
+                    timing: plan.timing.clone(),
+                    ..Plan::quick()
+                };
+                how.push_str(" --quick");
+            }
+            "--no-timing" => {
+                plan.timing = None;
+                how.push_str(" --no-timing");
+            }
+            "--out" => out = PathBuf::from(it.next().ok_or("--out needs a directory")?),
+            "--baseline" => baseline = true,
+            "--check" => check = true,
+            "-h" | "--help" => {
+                println!("{USAGE}");
+                return Ok(());
+            }
+            other => return Err(format!("unknown option `{other}`\n{USAGE}")),
+        }
+    }
+    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let root = workspace_root();
+    let start = Instant::now();
+    if check {
+        return check_baseline(&root);
+    }
+    if baseline {
+        let rows = run_sweep(&ratchet_plan(), &root, true)?;
+        let path = out.join("chart-baseline.csv");
+        write(&path, &to_csv(&rows))?;
+        eprintln!(
+            "wrote {} in {:.1} s",
+            path.display(),
+            start.elapsed().as_secs_f64()
+        );
+        return Ok(());
+    }
+    eprintln!(
+        "chart: {} lat-long + {} icosphere cases{}, {} variants, {} rayon threads",
+        plan.lat_long.len(),
+        plan.icosphere.len(),
+        if plan.models { " + 2 models" } else { "" },
+        VARIANTS.len(),
+        rayon::current_num_threads()
+    );
+    let rows = run_sweep(&plan, &root, true)?;
+    let methods: Vec<&str> = VARIANTS.iter().map(|v| v.name).collect();
+    write(&out.join("chart.csv"), &to_csv(&rows))?;
+    write(
+        &out.join("accuracy-table.md"),
+        &accuracy_table(&rows, &methods, &how),
+    )?;
+    plot::draw_all(&out, &rows, &methods)?;
+    eprintln!(
+        "wrote chart.csv ({} rows), accuracy-table.md and 4 charts to {} in {:.1} s",
+        rows.len(),
+        out.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,376 @@
+//! Measured points, their metrics, the CSV, fitted slopes, the
+//! triangles-to-1-code table and the ratchet comparison.
+
+use std::fmt::Write as _;
+
+use lucerna_shading::{Frame, srgb8};
+use lucerna_trace::{TraceImage, difference};
+
+/// One measured point: a case shaded by one variant.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Row {
+    /// Case family (`lat-long`, `icosphere`, `model`).
+    pub family: String,
+    /// Case name.
+    pub case: String,
+    /// Family parameter (N, level, 0).
+    pub param: u32,
+    /// Triangles in the mesh.
+    pub triangles: usize,
+    /// Variant name.
+    pub method: String,
+    /// The accuracy metrics.
+    pub metrics: Metrics,
+    /// Median frame time per thread count (ms), empty without timing.
+    pub ms: Vec<f64>,
+}
+
+/// The accuracy metrics of one image against its truth.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Metrics {
+    /// Interior pixels (all samples hit in both images).
+    pub interior_pixels: usize,
+    /// Interior linear RMSE.
+    pub interior_linear_rmse: f64,
+    /// Interior sRGB 8-bit code RMSE.
+    pub interior_code_rmse: f64,
+    /// Interior maximum code error.
+    pub interior_code_max: u8,
+    /// Share of interior pixels more than 2 codes off.
+    pub interior_share_over_2: f64,
+    /// All-pixel code RMSE.
+    pub code_rmse: f64,
+    /// All-pixel PSNR in dB (8-bit codes; 99 dB caps an exact match).
+    pub psnr_db: f64,
+    /// All-pixel mean FLIP (67 pixels per degree).
+    pub mean_flip: f64,
+}
+
+/// Largest PSNR reported (identical images).
+const PSNR_CAP_DB: f64 = 99.0;
+
+/// Compares a rasterized frame (with its linear image) against the truth;
+/// interior = the truth's all-hit mask AND the rasterizer's `coverage`.
+pub(crate) fn measure(
+    truth: &TraceImage,
+    frame: &Frame,
+    coverage: &[bool],
+) -> Result<Metrics, String> {
+    let linear = frame
+        .linear
+        .as_ref()
+        .ok_or("the accuracy render has no linear frame (ssaa must be > 1)")?;
+    let interior: Vec<bool> = truth
+        .interior_mask()
+        .iter()
+        .zip(coverage)
+        .map(|(&a, &b)| a && b)
+        .collect();
+    let d = difference(&truth.linear, linear, &interior).map_err(|e| e.to_string())?;
+    let to_rgb8 = |pixels: &[[u8; 4]]| -> Vec<u8> {
+        pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).collect()
+    };
+    let reference: Vec<[u8; 4]> = truth
+        .linear
+        .as_slice()
+        .iter()
+        .map(|c| [srgb8(c.x), srgb8(c.y), srgb8(c.z), 255])
+        .collect();
+    let (w, h) = (truth.linear.width(), truth.linear.height());
+    let map = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(w, h, &to_rgb8(&reference)),
+        nv_flip::FlipImageRgb8::with_data(w, h, &to_rgb8(&frame.pixels)),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    let mean_flip = f64::from(nv_flip::FlipPool::from_image(&map).mean());
+    let psnr_db = if d.code_rmse > 0.0 {
+        (20.0 * (255.0 / d.code_rmse).log10()).min(PSNR_CAP_DB)
+    } else {
+        PSNR_CAP_DB
+    };
+    Ok(Metrics {
+        interior_pixels: d.interior_pixels,
+        interior_linear_rmse: d.interior_linear_rmse,
+        interior_code_rmse: d.interior_code_rmse,
+        interior_code_max: d.interior_code_max,
+        interior_share_over_2: d.interior_share_over_2_codes,
+        code_rmse: d.code_rmse,
+        psnr_db,
+        mean_flip,
+    })
+}
+
+/// The CSV header (one row per [`Row`]).
+pub(crate) const CSV_HEADER: &str = "family,case,param,triangles,method,interior_pixels,\
+interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
+code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads";
+
+/// The rows as CSV (times empty where not measured).
+pub(crate) fn to_csv(rows: &[Row]) -> String {
+    let mut out = String::from(CSV_HEADER);
+    out.push('\n');
+    for r in rows {
+        let m = &r.metrics;
+        let ms = |i: usize| r.ms.get(i).map_or(String::new(), |v| format!("{v:.3}"));
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{:.6e},{:.4},{},{:.5},{:.4},{:.2},{:.6},{},{}",
+            r.family,
+            r.case,
+            r.param,
+            r.triangles,
+            r.method,
+            m.interior_pixels,
+            m.interior_linear_rmse,
+            m.interior_code_rmse,
+            m.interior_code_max,
+            m.interior_share_over_2,
+            m.code_rmse,
+            m.psnr_db,
+            m.mean_flip,
+            ms(0),
+            ms(1),
+        );
+    }
+    out
+}
+
+/// Parses [`to_csv`] output back (for the ratchet and the table).
+pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    match lines.next() {
+        Some(h) if h.trim() == CSV_HEADER => {}
+        _ => return Err("unexpected CSV header".to_owned()),
+    }
+    lines
+        .enumerate()
+        .map(|(i, line)| {
+            let f: Vec<&str> = line.split(',').collect();
+            if f.len() != 15 {
+                return Err(format!("line {}: {} fields, expected 15", i + 2, f.len()));
+            }
+            let num = |k: usize| -> Result<f64, String> {
+                f[k].trim()
+                    .parse::<f64>()
+                    .map_err(|e| format!("line {}, field {}: {e}", i + 2, k + 1))
+            };
+            let ms = [13, 14]
+                .into_iter()
+                .filter(|&k| !f[k].trim().is_empty())
+                .map(num)
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(Row {
+                family: f[0].to_owned(),
+                case: f[1].to_owned(),
+                param: num(2)? as u32,
+                triangles: num(3)? as usize,
+                method: f[4].to_owned(),
+                metrics: Metrics {
+                    interior_pixels: num(5)? as usize,
+                    interior_linear_rmse: num(6)?,
+                    interior_code_rmse: num(7)?,
+                    interior_code_max: num(8)? as u8,
+                    interior_share_over_2: num(9)?,
+                    code_rmse: num(10)?,
+                    psnr_db: num(11)?,
+                    mean_flip: num(12)?,
+                },
+                ms,
+            })
+        })
+        .collect()
+}
+
+/// The rows of one family and method, by triangle count.
+pub(crate) fn series<'a>(rows: &'a [Row], family: &str, method: &str) -> Vec<&'a Row> {
+    let mut s: Vec<&Row> = rows
+        .iter()
+        .filter(|r| r.family == family && r.method == method)
+        .collect();
+    s.sort_by_key(|r| r.triangles);
+    s
+}
+
+/// Least-squares slope of log(y) against log(x) over the positive points
+/// (`None` with fewer than two).
+pub(crate) fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
+    let logs: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0)
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if logs.len() < 2 {
+        return None;
+    }
+    let n = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|p| p.0).sum::<f64>() / n,
+        logs.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
+/// The triangle count at which `error` first drops to `target`, by
+/// log–log interpolation between the two sweep points around the crossing
+/// (`None` if it never does; the first point if it starts below).
+pub(crate) fn triangles_to_reach(points: &[(f64, f64)], target: f64) -> Option<f64> {
+    let first = points.first()?;
+    if first.1 <= target {
+        return Some(first.0);
+    }
+    points.windows(2).find_map(|w| {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        (y1 <= target && y0 > target && y1 > 0.0).then(|| {
+            let t = (y0.ln() - target.ln()) / (y0.ln() - y1.ln());
+            (x0.ln() + t * (x1.ln() - x0.ln())).exp()
+        })
+    })
+}
+
+/// A ratchet failure: one metric of one point grew past the tolerance.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Regression {
+    /// `case/method`.
+    pub point: String,
+    /// Metric name.
+    pub metric: &'static str,
+    /// Committed value.
+    pub baseline: f64,
+    /// Measured value.
+    pub measured: f64,
+}
+
+/// Slack below which a growth is never a regression (absolute, so that a
+/// metric near zero does not fail on rounding).
+const RATCHET_FLOOR: f64 = 1e-6;
+
+/// Compares measured rows against baseline rows (matched by case and
+/// method): every interior code RMSE, interior linear RMSE and mean FLIP
+/// may grow at most by `tolerance` (0.1 = 10 %). A baseline point with no
+/// measured row is a regression too.
+pub(crate) fn ratchet(baseline: &[Row], measured: &[Row], tolerance: f64) -> Vec<Regression> {
+    let mut out = Vec::new();
+    for b in baseline {
+        let point = format!("{}/{}", b.case, b.method);
+        let Some(m) = measured
+            .iter()
+            .find(|m| m.case == b.case && m.method == b.method)
+        else {
+            out.push(Regression {
+                point,
+                metric: "missing",
+                baseline: 0.0,
+                measured: f64::NAN,
+            });
+            continue;
+        };
+        let checks = [
+            (
+                "interior_code_rmse",
+                b.metrics.interior_code_rmse,
+                m.metrics.interior_code_rmse,
+            ),
+            (
+                "interior_linear_rmse",
+                b.metrics.interior_linear_rmse,
+                m.metrics.interior_linear_rmse,
+            ),
+            ("mean_flip", b.metrics.mean_flip, m.metrics.mean_flip),
+        ];
+        for (metric, base, value) in checks {
+            if value.is_nan() || value > base * (1.0 + tolerance) + RATCHET_FLOOR {
+                out.push(Regression {
+                    point: point.clone(),
+                    metric,
+                    baseline: base,
+                    measured: value,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Formats a triangle count for the table (`—` when never reached).
+fn triangles_cell(t: Option<f64>) -> String {
+    t.map_or_else(|| "not reached".to_owned(), |t| format!("{:.0}", t))
+}
+
+/// `docs/accuracy-table.md`: triangles each method needs for 1 code
+/// interior RMSE (and mean FLIP 0.01) per family, the fitted slopes, and
+/// the N = 32 row.
+pub(crate) fn accuracy_table(rows: &[Row], methods: &[&str], how: &str) -> String {
+    let mut out = String::from("# Speed against accuracy: the table\n\n");
+    let _ = writeln!(
+        out,
+        "Generated by `{how}` (accuracy notes §2.1 / §6(2): unit sphere, camera (0, 0, 3.5), \
+fov 35°, point light (2.5, 2.5, 3) of 1.6 with attenuation (1, 0.09, 0.032), albedo \
+(1, 0.55, 0.3), ka 0.08, kd 0.7, ks 0.5, exponent 60 on r·v, 256², 4 × 4 samples, box \
+filter in linear light, sRGB 8-bit). Interior = pixels whose 16 samples all hit in both \
+images. Triangle counts at the threshold are log–log interpolated between sweep points. \
+Full data: `docs/chart.csv`.\n"
+    );
+    out.push_str("## Triangles needed\n\n| family | method | interior RMSE ≤ 1 code | mean FLIP ≤ 0.01 | slope of interior linear RMSE vs triangles | slope of mean FLIP |\n|---|---|---|---|---|---|\n");
+    for family in ["lat-long", "icosphere"] {
+        for &method in methods {
+            let s = series(rows, family, method);
+            if s.is_empty() {
+                continue;
+            }
+            let pts = |f: fn(&Row) -> f64| -> Vec<(f64, f64)> {
+                s.iter().map(|r| (r.triangles as f64, f(r))).collect()
+            };
+            let code = pts(|r| r.metrics.interior_code_rmse);
+            let flip = pts(|r| r.metrics.mean_flip);
+            let linear = pts(|r| r.metrics.interior_linear_rmse);
+            let slope = |p: &[(f64, f64)]| {
+                log_log_slope(p).map_or_else(|| "–".to_owned(), |s| format!("{s:.2}"))
+            };
+            let _ = writeln!(
+                out,
+                "| {family} | {method} | {} | {} | {} | {} |",
+                triangles_cell(triangles_to_reach(&code, 1.0)),
+                triangles_cell(triangles_to_reach(&flip, 0.01)),
+                slope(&linear),
+                slope(&flip),
+            );
+        }
+    }
+    out.push_str(
+        "\nReference (accuracy notes §2.1, their own rasterizer): Phong ≈ 530–960 triangles, \
+Gouraud ≈ 9 k, flat ≈ 36 k; slopes about −1 (Phong), −0.8 to −1 (Gouraud), −0.6 (flat).\n",
+    );
+    out.push_str("\n## Every point at N = 32 (3 968 triangles) and the models\n\n| case | triangles | method | interior code RMSE | interior max | share > 2 codes | interior linear RMSE | all-px code RMSE | PSNR dB | mean FLIP | ms, 1 thread | ms, 2 threads |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows
+        .iter()
+        .filter(|r| r.case == "lat-long-32" || r.family == "model")
+    {
+        let m = &r.metrics;
+        let ms = |i: usize| r.ms.get(i).map_or("–".to_owned(), |v| format!("{v:.1}"));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {:.3} | {} | {:.2} % | {:.2e} | {:.2} | {:.1} | {:.4} | {} | {} |",
+            r.case,
+            r.triangles,
+            r.method,
+            m.interior_code_rmse,
+            m.interior_code_max,
+            100.0 * m.interior_share_over_2,
+            m.interior_linear_rmse,
+            m.code_rmse,
+            m.psnr_db,
+            m.mean_flip,
+            ms(0),
+            ms(1),
+        );
+    }
+    out.push_str(
+        "\nExpected magnitudes at N = 32 (accuracy notes §6(2).7, ratcheted in \
+`cargo test -p xtask`): Phong ≤ 0.30 code interior RMSE, Gouraud ≤ 1.4, flat ≤ 3.6.\n\n\
+Model rows compare against the ray cast of the *same* mesh (interpolated normals), so they \
+measure interpolation and rasterization error only, not tessellation error.\n",
+    );
+    out
+}
