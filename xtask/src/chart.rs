@@ -24,14 +24,11 @@ use std::time::Instant;
 use report::{Row, accuracy_table, measure, to_csv};
 use sweep::{Plan, Protocol, Truth, VARIANTS, render_options};
 
-/// The ratchet sweep: N = 16 and 32 at 128² with 2 × 2 samples, no
-/// timing (seconds in the dev profile).
+/// The ratchet sweep: N = 16 and 32 at the full protocol (256², 4 × 4
+/// samples), no timing (a second or two in the dev profile).
 pub(crate) fn ratchet_plan() -> Plan {
     Plan {
-        protocol: Protocol {
-            size: 128,
-            samples_per_axis: 2,
-        },
+        protocol: Protocol::FULL,
         lat_long: vec![16, 32],
         icosphere: Vec::new(),
         models: false,
@@ -117,12 +114,21 @@ pub(crate) fn check_baseline(root: &Path) -> Result<(), String> {
     let measured = run_sweep(&ratchet_plan(), root, false)?;
     let regressions = report::ratchet(&baseline, &measured, RATCHET_TOLERANCE);
     if regressions.is_empty() {
-        eprintln!("ratchet: {} points within 10 % of {}", baseline.len(), path.display());
+        eprintln!(
+            "ratchet: {} points within 10 % of {}",
+            baseline.len(),
+            path.display()
+        );
         Ok(())
     } else {
         Err(regressions
             .iter()
-            .map(|r| format!("{} {}: {:.6} > baseline {:.6} + 10 %", r.point, r.metric, r.measured, r.baseline))
+            .map(|r| {
+                format!(
+                    "{} {}: {:.6} > baseline {:.6} + 10 %",
+                    r.point, r.metric, r.measured, r.baseline
+                )
+            })
             .collect::<Vec<_>>()
             .join("\n"))
     }

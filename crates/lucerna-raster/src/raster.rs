@@ -167,8 +167,14 @@ pub(crate) use with_depth_test;
 /// Side of the square blocks tested for trivial accept / reject.
 const BLOCK: u32 = 8;
 
+/// The callback of [`raster_prim`]: `(index_in_tile, x, y, depth, edges)`,
+/// `edges` the exact (unbiased) edge values at the sample, i.e. the same
+/// integers as [`Edges::at_pixel`] (so callers need not re-evaluate them).
+pub(crate) trait OnPass: FnMut(usize, u32, u32, f32, [i64; 3]) -> bool {}
+impl<F: FnMut(usize, u32, u32, f32, [i64; 3]) -> bool> OnPass for F {}
+
 /// Rasterizes one primitive into one tile: every covered sample whose depth
-/// passes `test` against `depth` calls `on_pass(index_in_tile, x, y, depth)`;
+/// passes `test` against `depth` calls `on_pass(index_in_tile, x, y, depth, edges)`;
 /// if that returns `true` and `depth_write` is set, the depth is stored.
 ///
 /// Small primitives walk their bounding box; larger ones walk 8×8 blocks,
@@ -176,7 +182,7 @@ const BLOCK: u32 = 8;
 /// fully inside (edge functions are affine, so their extremes over a block
 /// are at its corners). Both paths evaluate the same exact integers.
 #[inline(always)]
-pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
+pub(crate) fn raster_prim<T: DepthFn, F: OnPass>(
     p: &Prim,
     e: &Edges,
     rect: &TileRect,
@@ -204,7 +210,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
     let _ = rule;
     macro_rules! visit {
         () => {
-            |x: u32, y: u32, row_depth: f32, row: usize| {
+            |x: u32, y: u32, row_depth: f32, row: usize, edges: [i64; 3]| {
                 visit_sample::<T, F>(
                     p,
                     rect,
@@ -215,6 +221,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
                     y,
                     row_depth,
                     row,
+                    edges,
                 )
             }
         };
@@ -275,18 +282,39 @@ pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
                     };
                     let row =
                         ((y - rect.y0) * TILE_W + (bx - rect.x0)) as usize & (TILE_PIXELS - 1) & !7;
-                    row8::<T, F>(p, covered, bx, y, row, depth, depth_write, &mut on_pass);
+                    row8::<T, F>(
+                        p,
+                        covered,
+                        bx,
+                        y,
+                        row,
+                        depth,
+                        depth_write,
+                        &mut on_pass,
+                        [0, 1, 2].map(|i| start[i] + e.bias[i]),
+                        e.a.map(|a| a << SUBPIXEL_BITS),
+                    );
                     for i in 0..3 {
                         start[i] += e.b[i] << SUBPIXEL_BITS;
                     }
                 }
             } else if accept {
                 let mut visit = visit!();
+                let step = e.a.map(|a| a << SUBPIXEL_BITS);
+                let step_y = e.b.map(|b| b << SUBPIXEL_BITS);
+                let mut start = e.at_pixel(bx, by);
                 for y in by..=bye {
                     let row_depth = depth_at_row(p, y);
                     let row = ((y - rect.y0) * TILE_W) as usize;
+                    let mut ev = start;
                     for x in bx..=bxe {
-                        visit(x, y, row_depth, row);
+                        visit(x, y, row_depth, row, ev);
+                        for i in 0..3 {
+                            ev[i] += step[i];
+                        }
+                    }
+                    for i in 0..3 {
+                        start[i] += step_y[i];
                     }
                 }
             } else if !reject {
@@ -300,7 +328,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
 
 /// Eight aligned samples of one row (`row` = tile index of the first).
 #[inline(always)]
-fn row8<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
+fn row8<T: DepthFn, F: OnPass>(
     p: &Prim,
     covered: [bool; 8],
     x: u32,
@@ -309,6 +337,8 @@ fn row8<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
     depth: &mut [f32],
     depth_write: bool,
     on_pass: &mut F,
+    edges0: [i64; 3],
+    lane_step: [i64; 3],
 ) {
     let row_depth = depth_at_row(p, y);
     let px0 = ((x as i32) << SUBPIXEL_BITS) + FIXED_HALF - p.x[0];
@@ -318,7 +348,16 @@ fn row8<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
     let stored: &mut [f32; 8] = (&mut depth[row..row + 8]).try_into().expect("8 lanes");
     let pass: [bool; 8] = std::array::from_fn(|k| covered[k] & T::passes(z[k], stored[k]));
     for k in 0..8 {
-        if pass[k] && on_pass(row + k, x + k as u32, y, z[k]) && depth_write {
+        if pass[k]
+            && on_pass(
+                row + k,
+                x + k as u32,
+                y,
+                z[k],
+                [0, 1, 2].map(|i| edges0[i] + lane_step[i] * k as i64),
+            )
+            && depth_write
+        {
             stored[k] = z[k];
         }
     }
@@ -326,7 +365,7 @@ fn row8<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
 
 /// Depth test and fragment hand-off of one covered sample.
 #[inline(always)]
-fn visit_sample<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
+fn visit_sample<T: DepthFn, F: OnPass>(
     p: &Prim,
     rect: &TileRect,
     depth: &mut [f32],
@@ -336,10 +375,11 @@ fn visit_sample<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
     y: u32,
     row_depth: f32,
     row: usize,
+    edges: [i64; 3],
 ) {
     let z = depth_in_row(p, row_depth, x);
     let idx = (row + (x - rect.x0) as usize) & (TILE_PIXELS - 1);
-    if T::passes(z, depth[idx]) && on_pass(idx, x, y, z) && depth_write {
+    if T::passes(z, depth[idx]) && on_pass(idx, x, y, z, edges) && depth_write {
         depth[idx] = z;
     }
 }
@@ -352,7 +392,7 @@ fn partial(
     [x0, y0, x1, y1]: [u32; 4],
     p: &Prim,
     rect: &TileRect,
-    visit: &mut impl FnMut(u32, u32, f32, usize),
+    visit: &mut impl FnMut(u32, u32, f32, usize, [i64; 3]),
 ) {
     let step = [0, 1, 2].map(|i| e.a[i] << SUBPIXEL_BITS);
     let step_y = [0, 1, 2].map(|i| e.b[i] << SUBPIXEL_BITS);
@@ -366,7 +406,7 @@ fn partial(
         let row = ((y - rect.y0) * TILE_W) as usize;
         for x in x0..=x1 {
             if (ev[0] | ev[1] | ev[2]) >= 0 {
-                visit(x, y, row_depth, row);
+                visit(x, y, row_depth, row, [0, 1, 2].map(|i| ev[i] + e.bias[i]));
             }
             for i in 0..3 {
                 ev[i] += step[i];
@@ -381,7 +421,7 @@ fn partial(
 /// The broken i32 evaluator (test builds only): each sample's edge function
 /// evaluated in full, relative to the edge's first vertex, in wrapping i32.
 #[cfg(test)]
-fn raster_prim_i32<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
+fn raster_prim_i32<T: DepthFn, F: OnPass>(
     p: &Prim,
     rect: &TileRect,
     [x0, y0, x1, y1]: [u32; 4],
@@ -406,7 +446,8 @@ fn raster_prim_i32<T: DepthFn, F: FnMut(usize, u32, u32, f32) -> bool>(
             if inside {
                 let z = depth_in_row(p, depth_at_row(p, y), x);
                 let idx = ((y - rect.y0) * TILE_W + (x - rect.x0)) as usize;
-                if T::passes(z, depth[idx]) && on_pass(idx, x, y, z) && depth_write {
+                if T::passes(z, depth[idx]) && on_pass(idx, x, y, z, e.at_pixel(x, y)) && depth_write
+                {
                     depth[idx] = z;
                 }
             }

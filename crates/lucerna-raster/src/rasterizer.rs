@@ -245,22 +245,24 @@ impl Rasterizer {
             .into_par_iter()
             .enumerate()
             .map_init(
-                || (vec![clear; TILE_PIXELS], vec![clear_depth; TILE_PIXELS]),
-                |(colour, depth), (t, mut rows)| {
-                    colour.fill(clear);
+                || vec![clear_depth; TILE_PIXELS],
+                |depth, (t, mut rows)| {
+                    // Colour is written straight into the target's rows (no
+                    // tile-local copy to store back); depth stays tile-local.
+                    for row in rows.iter_mut() {
+                        row.fill(clear);
+                    }
                     depth.fill(clear_depth);
-                    let n = self.shade_tile(
+                    self.shade_tile(
                         &built.chunks,
                         t,
                         &vp,
                         vertices,
                         triangles,
                         shader,
-                        colour,
+                        &mut rows,
                         depth,
-                    );
-                    store_tile(&mut rows, colour);
-                    n
+                    )
                 },
             )
             .sum();
@@ -294,9 +296,9 @@ impl Rasterizer {
             |i| vertices[i as usize].position,
             &mut stats,
         );
-        let Some(&fill) = target.as_slice().first() else {
+        if target.as_slice().is_empty() {
             return stats;
-        };
+        }
         let colour_tiles = split_tiles(target.as_mut_slice(), &vp);
         let depth_tiles = split_tiles(depth.as_mut_slice(), &vp);
         stats.fragments_shaded = colour_tiles
@@ -304,9 +306,8 @@ impl Rasterizer {
             .zip(depth_tiles)
             .enumerate()
             .map_init(
-                || (vec![fill; TILE_PIXELS], vec![0.0f32; TILE_PIXELS]),
-                |(colour, depth), (t, (mut colour_rows, mut depth_rows))| {
-                    load_tile(&colour_rows, colour);
+                || vec![0.0f32; TILE_PIXELS],
+                |depth, (t, (mut colour_rows, mut depth_rows))| {
                     load_tile(&depth_rows, depth);
                     let n = self.shade_tile(
                         &built.chunks,
@@ -315,10 +316,9 @@ impl Rasterizer {
                         vertices,
                         triangles,
                         shader,
-                        colour,
+                        &mut colour_rows,
                         depth,
                     );
-                    store_tile(&mut colour_rows, colour);
                     store_tile(&mut depth_rows, depth);
                     n
                 },
@@ -360,7 +360,7 @@ impl Rasterizer {
                     let rect = tile_rect(&vp, t);
                     for_each_prim(&built.chunks, t, |_, _, _, p| {
                         let e = Edges::new(p, self.rule);
-                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, |_, _, _, _| true));
+                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, |_, _, _, _, _| true));
                     });
                     store_tile(&mut rows, tile);
                 },
@@ -378,7 +378,7 @@ impl Rasterizer {
         vertices: &[ClipVertex<V>],
         triangles: &[[u32; 3]],
         shader: &S,
-        colour: &mut [P],
+        colour: &mut [&mut [P]],
         depth: &mut [f32],
     ) -> u64 {
         let cfg = &self.config;
@@ -405,10 +405,10 @@ impl Rasterizer {
                 self.rule,
                 depth,
                                 cfg.depth_write,
-                |idx, x, y, z| {
+                |idx, x, y, z, edges| {
                     count += 1;
                     let varying = if interpolate {
-                        V::weighted_sum(values, weights.barycentric(&e.at_pixel(x, y), cfg.interpolation))
+                        V::weighted_sum(values, weights.barycentric(&edges, cfg.interpolation))
                     } else {
                         flat
                     };
@@ -422,7 +422,7 @@ impl Rasterizer {
                     };
                     match shader.shade(&fragment) {
                         Some(c) => {
-                            colour[idx] = c;
+                            colour[idx / TILE_W as usize][idx % TILE_W as usize] = c;
                             true
                         }
                         None => false,
@@ -487,7 +487,7 @@ impl Rasterizer {
                             self.rule,
                             depth,
                                                         cfg.depth_write,
-                            |idx, _, _, _| {
+                            |idx, _, _, _, _| {
                                 winner[idx] = id;
                                 used = true;
                                 true
@@ -550,8 +550,14 @@ fn resolve_tile<P: Copy, R: Fn(u32, u32, &Visible) -> P>(
     let mut count = 0u64;
     let mut last = NO_WINNER;
     let mut cached: Option<(&Prim, Edges, Weights)> = None;
+    // The edge values of `cached` at (`next_x`, y): stepped along the row
+    // while the winner stays the same (exact integers, the same values as
+    // `Edges::at_pixel`).
+    let mut next_x;
+    let mut stepped = [0i64; 3];
     for (r, row) in rows.iter_mut().enumerate() {
         let y = rect.y0 + r as u32;
+        next_x = u32::MAX;
         for (c, out) in row.iter_mut().enumerate() {
             let w = winner[r * TILE_W as usize + c];
             if w == NO_WINNER {
@@ -559,6 +565,7 @@ fn resolve_tile<P: Copy, R: Fn(u32, u32, &Visible) -> P>(
                 continue;
             }
             if w != last || cached.is_none() {
+                next_x = u32::MAX;
                 let (ci, pi) = refs[w as usize];
                 let chunk = &chunks[ci as usize];
                 let p = &chunk.prims[pi as usize];
@@ -575,7 +582,13 @@ fn resolve_tile<P: Copy, R: Fn(u32, u32, &Visible) -> P>(
                 continue;
             };
             let x = rect.x0 + c as u32;
-            let e = edges.at_pixel(x, y);
+            let e = if x == next_x {
+                stepped
+            } else {
+                edges.at_pixel(x, y)
+            };
+            stepped = [0, 1, 2].map(|i| e[i] + (edges.a[i] << crate::setup::SUBPIXEL_BITS));
+            next_x = x + 1;
             let b = weights.barycentric(&e, Interpolation::Perspective);
             let visible = Visible {
                 triangle: p.triangle,

@@ -100,6 +100,7 @@
 #![forbid(unsafe_code)]
 
 mod builtin;
+mod deps;
 mod error;
 mod format;
 mod gltf_loader;
@@ -115,6 +116,7 @@ use lucerna_mesh::{Aabb, Mesh, NormalOptions};
 use lucerna_reflection::{Light, LightKind, Material};
 use lucerna_shading::{Camera, DEFAULT_FOV_Y_DEGREES, Object, RenderOptions, Scene};
 
+pub use deps::referenced_files;
 pub use error::SceneError;
 pub use info::{CameraInfo, LightInfo, MaterialInfo, ModelInfo, ObjectInfo};
 

@@ -146,7 +146,7 @@ static SRGB: LazyLock<SrgbTables> = LazyLock::new(|| {
 });
 
 /// Exact 8-bit sRGB encoding of one linear channel (see the module docs).
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn srgb8(c: f32) -> u8 {
     let tables = &*SRGB;
@@ -154,11 +154,12 @@ pub fn srgb8(c: f32) -> u8 {
     // NaN stays NaN through clamp; `as usize` maps it to 0 and every
     // comparison below is false, so NaN encodes to 0.
     let bucket = ((c * LUT_BUCKETS as f32) as usize).min(LUT_BUCKETS);
-    let mut code = tables.bucket_code[bucket];
-    while c >= tables.threshold[code as usize] {
-        code += 1;
-    }
-    code
+    let code = tables.bucket_code[bucket];
+    // A bucket (1/4096 wide) is narrower than the narrowest code interval
+    // (1/(255·12.92) ≈ 3.0e-4 on the curve's linear toe), so at most one
+    // threshold falls inside it: one branch-free comparison finishes the job.
+    // The tests check every code boundary exactly.
+    code + u8::from(c >= tables.threshold[code as usize])
 }
 
 /// Forces the lazily built sRGB tables (so the first frame's timing does not

@@ -18,7 +18,9 @@ use std::time::Instant;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use lucerna_mesh::{Aabb, Weighting};
-use lucerna_raster::{Buffer2d, ClipVertex, Fragment, RasterConfig, Rasterizer, Visible};
+use lucerna_raster::{
+    Buffer2d, ClipVertex, Fragment, FragmentShader, RasterConfig, Rasterizer, Visible,
+};
 use lucerna_reflection::{Light, Material, Specular, shade};
 use rayon::prelude::*;
 
@@ -224,7 +226,7 @@ impl PixelSink for Encoded {
     type Pixel = [u8; 4];
     type Cell = AtomicU32;
 
-    #[inline]
+    #[inline(always)]
     fn pixel(&self, color: Vec3) -> [u8; 4] {
         self.0.encode_rgba8(color)
     }
@@ -240,7 +242,7 @@ impl PixelSink for Encoded {
             .unwrap_or_else(|| Buffer2d::new(width, height, [0; 4]))
     }
 
-    #[inline]
+    #[inline(always)]
     fn cached(&self, cell: &AtomicU32, color: impl FnOnce() -> Vec3) -> [u8; 4] {
         let packed = cell.load(Ordering::Relaxed);
         if packed != 0 {
@@ -251,6 +253,18 @@ impl PixelSink for Encoded {
         let pixel = self.pixel(color());
         cell.store(u32::from_le_bytes(pixel), Ordering::Relaxed);
         pixel
+    }
+}
+
+/// Gouraud's one-sided fragment stage: the interpolated colour, encoded. A
+/// named type (not a closure) so that the call inlines into the
+/// rasterizer's per-sample loop.
+struct GouraudShader<'s, S>(&'s S);
+
+impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
+    #[inline(always)]
+    fn shade(&self, fragment: &Fragment<Vec3>) -> Option<S::Pixel> {
+        Some(self.0.pixel(fragment.varying))
     }
 }
 
@@ -466,7 +480,7 @@ struct ShadeContext<'g, 'a> {
 
 impl ShadeContext<'_, '_> {
     /// The reflection model, clamped to [0, 1] (the display range).
-    #[inline]
+    #[inline(always)]
     fn lit(&self, material: &Material, position: Vec3, normal: Vec3) -> Vec3 {
         shade(
             material,
@@ -501,7 +515,7 @@ impl ShadeContext<'_, '_> {
 
     /// Phong: the interpolated (renormalised) normal lit at the
     /// interpolated position.
-    #[inline]
+    #[inline(always)]
     fn pixel_color(&self, visible: &Visible) -> Vec3 {
         let g = self.geometry;
         let [a, b, c] = g.triangles[visible.triangle as usize].map(|i| i as usize);
@@ -629,7 +643,7 @@ impl ShadeContext<'_, '_> {
                         .collect();
                     timings.vertex_ms += ms_since(start);
                     let start = Instant::now();
-                    let shader = |f: &Fragment<Vec3>| Some(sink.pixel(f.varying));
+                    let shader = GouraudShader(sink);
                     rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
                     timings.raster_ms += ms_since(start);
                 }

@@ -336,18 +336,28 @@ fn check_options(shared: &SharedArgs, options: &RenderOptions) -> Result<(), Cli
         .map_err(|e| CliError::file(&input_name(shared), e))
 }
 
-/// Refuses an output path that is the input file.
+/// Refuses an output path that is the input file or any file the input
+/// refers to (a scene's models, an OBJ's material libraries and textures, a
+/// glTF's buffers and images).
 fn check_not_input(shared: &SharedArgs, output: &Path) -> Result<(), CliError> {
-    if let Some(input) = &shared.input {
-        let same = match (input.canonicalize(), output.canonicalize()) {
-            (Ok(a), Ok(b)) => a == b,
-            _ => false,
-        };
-        if same {
-            return Err(CliError::file(
-                output,
-                "refusing to overwrite the input file",
-            ));
+    let Some(input) = &shared.input else {
+        return Ok(());
+    };
+    let Ok(output_real) = output.canonicalize() else {
+        // The output does not exist yet, so it cannot be one of the inputs.
+        return Ok(());
+    };
+    for source in lucerna_scene::referenced_files(input) {
+        if source.canonicalize().is_ok_and(|s| s == output_real) {
+            let what = if &source == input {
+                "refusing to overwrite the input file".to_string()
+            } else {
+                format!(
+                    "refusing to overwrite {}, which the input refers to",
+                    source.display()
+                )
+            };
+            return Err(CliError::file(output, what));
         }
     }
     Ok(())
@@ -375,6 +385,16 @@ fn median(values: &mut [f64]) -> f64 {
 
 fn render(args: &RenderArgs) -> Result<(), CliError> {
     check_not_input(&args.shared, &args.output)?;
+    if let Some(stats) = &args.stats {
+        check_not_input(&args.shared, stats)?;
+        let same = match (stats.canonicalize(), args.output.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => stats == &args.output,
+        };
+        if same {
+            return Err(CliError::file(stats, "--stats and -o name the same file"));
+        }
+    }
     let format = OutputFormat::from_path(&args.output, args.png16)
         .map_err(|p| CliError::file(&args.output, p))?;
     let Prepared {
@@ -516,9 +536,10 @@ fn print_timings(
     }
 }
 
-/// Label strip height above each panel, in pixels, for a panel height.
+/// Font scale of the labels for a panel width (5 × 7 glyphs, 1 to 6 image
+/// pixels per font pixel).
 fn label_scale(panel_width: u32) -> u32 {
-    (panel_width / 200).clamp(1, 6)
+    (panel_width / 150).clamp(1, 6)
 }
 
 fn compare(args: &CompareArgs) -> Result<(), CliError> {

@@ -7,14 +7,14 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::report::{Row, log_log_slope, series};
+use super::report::{Row, asymptotic, log_log_slope, series};
 
 /// The embedded font of the PNG charts (DejaVu Sans Mono, Bitstream Vera
 /// licence, see `DejaVuSansMono.LICENSE` next to it).
 const FONT: &[u8] = include_bytes!("DejaVuSansMono.ttf");
 
 /// Chart size in pixels.
-const SIZE: (u32, u32) = (1000, 680);
+const SIZE: (u32, u32) = (1400, 700);
 
 /// Registers the embedded font as plotters' `sans-serif` (once).
 fn register_font() -> Result<(), String> {
@@ -89,9 +89,14 @@ where
     }
 }
 
-/// Interior sRGB-code RMSE against triangle count, log–log, one line per
-/// method and family (lat-long solid, icosphere dashed), fitted slope of
-/// the lat-long line in the legend.
+/// One panel of the triangle chart: axis name, the metric, whether to draw
+/// the 1-code line.
+type Panel = (&'static str, fn(&Row) -> f64, bool);
+
+/// Two panels against triangle count, log–log: interior linear RMSE (left)
+/// and interior sRGB-code RMSE with the 1-code line (right); one line per
+/// method and family (lat-long solid, icosphere dashed and lighter), the
+/// fitted slope in the legend.
 fn draw_error_vs_triangles<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     rows: &[Row],
@@ -101,40 +106,80 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(err)?;
+    let root = root
+        .titled(
+            "Interior error vs triangles, unit sphere vs analytic truth \
+(256², 16 spp; slopes fitted from 900 triangles)",
+            ("sans-serif", 20),
+        )
+        .map_err(err)?;
+    let panels = root.split_evenly((1, 2));
+    let metrics: [Panel; 2] = [
+        (
+            "interior linear RMSE",
+            |r| r.metrics.interior_linear_rmse,
+            false,
+        ),
+        (
+            "interior RMSE, sRGB 8-bit codes",
+            |r| r.metrics.interior_code_rmse,
+            true,
+        ),
+    ];
+    for (panel, (name, metric, one_code)) in panels.iter().zip(metrics) {
+        draw_triangles_panel(panel, rows, methods, name, metric, one_code)?;
+    }
+    Ok(())
+}
+
+fn draw_triangles_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    rows: &[Row],
+    methods: &[&str],
+    name: &str,
+    metric: fn(&Row) -> f64,
+    one_code: bool,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
     let spheres: Vec<&Row> = rows.iter().filter(|r| r.family != "model").collect();
     let x = log_range(spheres.iter().map(|r| r.triangles as f64));
-    let y = log_range(spheres.iter().map(|r| r.metrics.interior_code_rmse));
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            "Interior error vs triangles (unit sphere, 256², 16 spp)",
-            ("sans-serif", 22),
-        )
-        .margin(14)
-        .x_label_area_size(48)
+    let y = log_range(spheres.iter().map(|r| metric(r)));
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(44)
         .y_label_area_size(70)
         .build_cartesian_2d(x.clone().log_scale(), y.log_scale())
         .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("triangles")
-        .y_desc("interior RMSE, sRGB 8-bit codes")
-        .label_style(("sans-serif", 15))
+        .y_desc(name)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v}"))
+        .label_style(("sans-serif", 14))
         .draw()
         .map_err(err)?;
     for (i, &method) in methods.iter().enumerate() {
-        let c = color(i);
         for (family, dashed) in [("lat-long", false), ("icosphere", true)] {
+            let c = if dashed {
+                color(i).mix(0.55)
+            } else {
+                color(i).mix(1.0)
+            };
             let points: Vec<(f64, f64)> = series(rows, family, method)
                 .iter()
-                .map(|r| (r.triangles as f64, r.metrics.interior_code_rmse))
+                .map(|r| (r.triangles as f64, metric(r)))
                 .filter(|p| p.1 > 0.0)
                 .collect();
             if points.is_empty() {
                 continue;
             }
-            let slope = log_log_slope(&points)
+            let slope = log_log_slope(&asymptotic(&points))
                 .map_or_else(|| "–".to_owned(), |s| format!("{s:+.2}"));
-            let label = format!("{method}, {family} (slope {slope})");
+            let short = if dashed { "ico" } else { "lat-long" };
+            let label = format!("{method}, {short}: {slope}");
             let style = c.stroke_width(2);
             let drawn = if dashed {
                 chart
@@ -153,18 +198,20 @@ where
                 .map_err(err)?;
         }
     }
-    chart
-        .draw_series(LineSeries::new(
-            [(x.start, 1.0), (x.end, 1.0)],
-            BLACK.mix(0.4).stroke_width(1),
-        ))
-        .map_err(err)?
-        .label("1 code")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.4)));
+    if one_code {
+        chart
+            .draw_series(LineSeries::new(
+                [(x.start, 1.0), (x.end, 1.0)],
+                BLACK.mix(0.5).stroke_width(1),
+            ))
+            .map_err(err)?
+            .label("1 code")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.5)));
+    }
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
-        .label_font(("sans-serif", 14))
+        .label_font(("sans-serif", 13))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()
@@ -202,6 +249,8 @@ where
         .filter(|r| r.family == "lat-long" && !r.ms.is_empty())
         .collect();
     let x = log_range(timed.iter().map(|r| r.ms[0]));
+    // Start at a decade so that the log axis labels every step below 10.
+    let x = 10f64.powf(x.start.log10().floor())..x.end;
     let y = log_range(timed.iter().map(|r| r.metrics.interior_code_rmse));
     let mut chart = ChartBuilder::on(root)
         .caption(
@@ -217,6 +266,9 @@ where
         .configure_mesh()
         .x_desc("median frame time, ms")
         .y_desc("interior RMSE, sRGB 8-bit codes")
+        .x_labels(30)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v}"))
         .label_style(("sans-serif", 15))
         .draw()
         .map_err(err)?;

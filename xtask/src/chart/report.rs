@@ -212,6 +212,20 @@ pub(crate) fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
+/// Smallest triangle count of the points a convergence slope is fitted to:
+/// below it the coarse meshes are not yet in the asymptotic regime (the
+/// lat-long N ≥ 16, icosphere level ≥ 3).
+pub(crate) const SLOPE_FROM_TRIANGLES: f64 = 900.0;
+
+/// The points with at least [`SLOPE_FROM_TRIANGLES`] triangles.
+pub(crate) fn asymptotic(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .copied()
+        .filter(|p| p.0 >= SLOPE_FROM_TRIANGLES)
+        .collect()
+}
+
 /// The triangle count at which `error` first drops to `target`, by
 /// log–log interpolation between the two sweep points around the crossing
 /// (`None` if it never does; the first point if it starts below).
@@ -309,10 +323,15 @@ pub(crate) fn accuracy_table(rows: &[Row], methods: &[&str], how: &str) -> Strin
 fov 35°, point light (2.5, 2.5, 3) of 1.6 with attenuation (1, 0.09, 0.032), albedo \
 (1, 0.55, 0.3), ka 0.08, kd 0.7, ks 0.5, exponent 60 on r·v, 256², 4 × 4 samples, box \
 filter in linear light, sRGB 8-bit). Interior = pixels whose 16 samples all hit in both \
-images. Triangle counts at the threshold are log–log interpolated between sweep points. \
+images. Triangle counts at the threshold are log–log interpolated between sweep points; slopes are \
+least-squares fits of log error against log triangles over the points with ≥ 900 triangles. \
+`flat` lights a face with the mean of its vertex normals (the seed's rule, the default), \
+`flat-geometric` with its geometric normal (the notes' rule). Lat-long spheres have their \
+poles on the x axis, the orientation that reproduces the notes' table (with poles on y, \
+Gouraud at N = 32 is 1.53 codes instead of 1.24). \
 Full data: `docs/chart.csv`.\n"
     );
-    out.push_str("## Triangles needed\n\n| family | method | interior RMSE ≤ 1 code | mean FLIP ≤ 0.01 | slope of interior linear RMSE vs triangles | slope of mean FLIP |\n|---|---|---|---|---|---|\n");
+    out.push_str("## Triangles needed\n\n| family | method | interior RMSE ≤ 1 code | mean FLIP ≤ 0.01 | slope of interior code RMSE | slope of interior linear RMSE | slope of mean FLIP |\n|---|---|---|---|---|---|---|\n");
     for family in ["lat-long", "icosphere"] {
         for &method in methods {
             let s = series(rows, family, method);
@@ -326,13 +345,14 @@ Full data: `docs/chart.csv`.\n"
             let flip = pts(|r| r.metrics.mean_flip);
             let linear = pts(|r| r.metrics.interior_linear_rmse);
             let slope = |p: &[(f64, f64)]| {
-                log_log_slope(p).map_or_else(|| "–".to_owned(), |s| format!("{s:.2}"))
+                log_log_slope(&asymptotic(p)).map_or_else(|| "–".to_owned(), |s| format!("{s:.2}"))
             };
             let _ = writeln!(
                 out,
-                "| {family} | {method} | {} | {} | {} | {} |",
+                "| {family} | {method} | {} | {} | {} | {} | {} |",
                 triangles_cell(triangles_to_reach(&code, 1.0)),
                 triangles_cell(triangles_to_reach(&flip, 0.01)),
+                slope(&code),
                 slope(&linear),
                 slope(&flip),
             );

@@ -27,13 +27,29 @@ fn with_method(scene: &Scene, options: &RenderOptions, method: Method) -> Frame 
     render(scene, &RenderOptions { method, ..*options })
 }
 
-/// The variants on the chart. The failure variants of the protocol
+/// The variants on the chart: `flat` lights each face with the mean of its
+/// vertex normals (the seed's rule, the renderer's default),
+/// `flat-geometric` with its geometric normal (the accuracy notes' rule).
+/// The failure variants of the protocol
 /// ("Phong without renormalisation", "Gouraud with affine interpolation")
 /// and the adaptive strategy join here once `lucerna-shading` exposes them.
 pub(crate) const VARIANTS: &[Variant] = &[
     Variant {
         name: "flat",
         render: |s, o| with_method(s, o, Method::Flat),
+    },
+    Variant {
+        name: "flat-geometric",
+        render: |s, o| {
+            render(
+                s,
+                &RenderOptions {
+                    method: Method::Flat,
+                    flat_normal: lucerna_shading::FlatNormal::Geometric,
+                    ..*o
+                },
+            )
+        },
     },
     Variant {
         name: "gouraud",
@@ -101,7 +117,7 @@ impl Plan {
             models: true,
             timing: Some(Timing {
                 size: 512,
-                frames: 5,
+                frames: 9,
                 threads: vec![1, 2],
             }),
         }
@@ -161,24 +177,24 @@ fn model_tilt() -> Mat4 {
     Mat4::from_rotation_y(0.5) * Mat4::from_rotation_x(1.0)
 }
 
+/// Turns the built-in sphere's poles (on y) onto the x axis. The notes
+/// leave the orientation open; this one reproduces their §2.1 table to
+/// the second digit (Gouraud 4.8 / 1.24 / 0.51 and flat with geometric
+/// normals 7.3 / 3.3 / 1.53 at N = 16 / 32 / 64), while poles on y give
+/// Gouraud 1.53 at N = 32: where the highlight falls on the grid matters.
+fn poles_on_x() -> Mat4 {
+    Mat4::from_rotation_z(std::f32::consts::FRAC_PI_2)
+}
+
 impl Case {
     /// Lat-long unit sphere, N stacks and 2N slices, exact normals:
-    /// 4N(N−1) triangles.
+    /// 4N(N−1) triangles, poles on the x axis (see [`poles_on_x`]).
     pub fn lat_long(n: u32) -> Case {
         Case {
             family: "lat-long",
             name: format!("lat-long-{n}"),
             param: n,
-            mesh: {
-                let m = shapes::uv_sphere(1.0, 2 * n, n);
-                match std::env::var("EXP").as_deref() {
-                    Ok("z") => m.transformed(Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2)),
-                    Ok("half") => m.transformed(Mat4::from_rotation_y(std::f32::consts::PI / (2 * n) as f32)),
-                    Ok("zhalf") => m.transformed(Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2) * Mat4::from_rotation_y(std::f32::consts::PI / (2 * n) as f32)),
-                    Ok("x") => m.transformed(Mat4::from_rotation_z(std::f32::consts::FRAC_PI_2)),
-                    _ => m,
-                }
-            },
+            mesh: shapes::uv_sphere(1.0, 2 * n, n).transformed(poles_on_x()),
             truth: Truth::AnalyticSphere,
         }
     }

@@ -1,0 +1,191 @@
+//! The chart's ratchet and the pieces it is built from.
+//!
+//! The ratchet recomputes the small sweep of [`super::ratchet_plan`]
+//! (lat-long N = 16 and 32 at the full protocol, 256² with 4 × 4 samples)
+//! and fails if an error grew more than 10 % over `docs/chart-baseline.csv`
+//! or if N = 32 misses the expected magnitudes of the accuracy notes. After a deliberate
+//! accuracy change, refresh it with `cargo xtask chart --baseline` (and the
+//! full chart with `cargo xtask chart`) and commit both.
+
+use super::report::{
+    Metrics, Row, asymptotic, from_csv, log_log_slope, ratchet, to_csv, triangles_to_reach,
+};
+use super::{RATCHET_TOLERANCE, plot, ratchet_plan, run_sweep, workspace_root};
+
+/// The committed ratchet baseline.
+const BASELINE: &str = include_str!("../../../docs/chart-baseline.csv");
+
+/// The committed full-protocol chart.
+const CHART: &str = include_str!("../../../docs/chart.csv");
+
+/// The expected magnitudes at N = 32 (3 968 triangles) at the full
+/// protocol (accuracy notes §6(2).7): interior code RMSE per method.
+const EXPECTED_AT_32: &[(&str, f64)] = &[
+    ("phong", 0.30),
+    ("gouraud", 1.4),
+    ("flat", 3.6),
+    ("flat-geometric", 3.6),
+];
+
+/// The N = 32 rows that exceed their expected magnitude, or a message for a
+/// method with no row.
+fn magnitude_violations(rows: &[Row]) -> Vec<String> {
+    EXPECTED_AT_32
+        .iter()
+        .filter_map(|&(method, limit)| {
+            match rows
+                .iter()
+                .find(|r| r.case == "lat-long-32" && r.method == method)
+            {
+                None => Some(format!("no lat-long-32 row for {method}")),
+                Some(r) if r.metrics.interior_code_rmse > limit => Some(format!(
+                    "{method}: {:.3} > {limit}",
+                    r.metrics.interior_code_rmse
+                )),
+                Some(_) => None,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn errors_do_not_grow_over_the_committed_baseline() {
+    let baseline = from_csv(BASELINE).expect("the baseline parses");
+    assert_eq!(baseline.len(), 2 * super::VARIANTS.len());
+    let measured = run_sweep(&ratchet_plan(), &workspace_root(), false).expect("sweep runs");
+    assert_eq!(magnitude_violations(&measured), Vec::<String>::new());
+    let regressions = ratchet(&baseline, &measured, RATCHET_TOLERANCE);
+    assert!(
+        regressions.is_empty(),
+        "errors grew more than 10 % over docs/chart-baseline.csv \
+         (refresh with `cargo xtask chart --baseline` if intended): {regressions:#?}"
+    );
+}
+
+#[test]
+fn the_ratchet_flags_a_worse_value() {
+    let baseline = from_csv(BASELINE).expect("the baseline parses");
+    assert!(ratchet(&baseline, &baseline, RATCHET_TOLERANCE).is_empty());
+    // 11 % worse on one point fails, 9 % worse does not.
+    let mut worse = baseline.clone();
+    worse[1].metrics.interior_code_rmse *= 1.11;
+    let flagged = ratchet(&baseline, &worse, RATCHET_TOLERANCE);
+    assert_eq!(flagged.len(), 1, "{flagged:?}");
+    assert_eq!(flagged[0].metric, "interior_code_rmse");
+    let mut slightly = baseline.clone();
+    slightly[1].metrics.interior_code_rmse *= 1.09;
+    slightly[2].metrics.mean_flip *= 1.09;
+    assert!(ratchet(&baseline, &slightly, RATCHET_TOLERANCE).is_empty());
+    // Each metric is watched, and a point that disappears is a failure.
+    let mut flip = baseline.clone();
+    flip[0].metrics.mean_flip *= 1.5;
+    assert_eq!(
+        ratchet(&baseline, &flip, RATCHET_TOLERANCE)[0].metric,
+        "mean_flip"
+    );
+    let mut linear = baseline.clone();
+    linear[0].metrics.interior_linear_rmse = f64::NAN;
+    assert_eq!(
+        ratchet(&baseline, &linear, RATCHET_TOLERANCE)[0].metric,
+        "interior_linear_rmse"
+    );
+    assert_eq!(
+        ratchet(&baseline, &baseline[1..], RATCHET_TOLERANCE)[0].metric,
+        "missing"
+    );
+}
+
+#[test]
+fn the_committed_chart_meets_the_expected_magnitudes_at_n_32() {
+    let rows = from_csv(CHART).expect("docs/chart.csv parses");
+    let r32 = rows
+        .iter()
+        .find(|r| r.case == "lat-long-32")
+        .expect("N = 32");
+    assert_eq!(r32.triangles, 3968);
+    assert_eq!(magnitude_violations(&rows), Vec::<String>::new());
+    // Negative: a Phong row at the notes' unrenormalised magnitude (1.1
+    // codes at N = 32) is caught, and so is a missing method.
+    let mut broken = rows.clone();
+    for r in broken
+        .iter_mut()
+        .filter(|r| r.case == "lat-long-32" && r.method == "phong")
+    {
+        r.metrics.interior_code_rmse = 1.1;
+    }
+    assert_eq!(magnitude_violations(&broken).len(), 1);
+    broken.retain(|r| r.method != "gouraud");
+    assert_eq!(magnitude_violations(&broken).len(), 2);
+}
+
+#[test]
+fn the_committed_chart_covers_the_whole_sweep() {
+    let rows = from_csv(CHART).expect("docs/chart.csv parses");
+    let full = super::sweep::Plan::full();
+    let cases = full.lat_long.len() + full.icosphere.len() + 2;
+    assert_eq!(rows.len(), cases * super::VARIANTS.len());
+    assert!(rows.iter().all(|r| r.ms.len() == 2), "every row is timed");
+    for r in &rows {
+        let m = &r.metrics;
+        assert!(m.interior_pixels > 1000, "{r:?}");
+        assert!(m.mean_flip.is_finite() && m.interior_code_rmse.is_finite());
+    }
+}
+
+#[test]
+fn csv_round_trips() {
+    let row = Row {
+        family: "lat-long".to_owned(),
+        case: "lat-long-8".to_owned(),
+        param: 8,
+        triangles: 224,
+        method: "phong".to_owned(),
+        metrics: Metrics {
+            interior_pixels: 40_000,
+            interior_linear_rmse: 8.2e-3,
+            interior_code_rmse: 2.03,
+            interior_code_max: 20,
+            interior_share_over_2: 0.25,
+            code_rmse: 14.0,
+            psnr_db: 25.2,
+            mean_flip: 0.057,
+        },
+        ms: vec![43.0, 22.5],
+    };
+    let untimed = Row {
+        ms: Vec::new(),
+        ..row.clone()
+    };
+    let parsed = from_csv(&to_csv(&[row.clone(), untimed.clone()])).expect("parses");
+    assert_eq!(parsed, vec![row, untimed]);
+    assert!(from_csv("not,the,header\n").is_err());
+}
+
+#[test]
+fn slopes_and_thresholds_are_exact_on_power_laws() {
+    // error = 100 / triangles: slope −1, 1 code at 100 triangles.
+    let points: Vec<(f64, f64)> = [10.0, 50.0, 250.0, 1250.0, 6250.0]
+        .into_iter()
+        .map(|t| (t, 100.0 / t))
+        .collect();
+    let slope = log_log_slope(&points).expect("enough points");
+    assert!((slope + 1.0).abs() < 1e-12, "{slope}");
+    let t = triangles_to_reach(&points, 1.0).expect("reached");
+    assert!((t - 100.0).abs() < 1e-9, "{t}");
+    assert_eq!(triangles_to_reach(&points, 1e-6), None);
+    assert_eq!(triangles_to_reach(&points, 50.0), Some(10.0));
+    assert_eq!(log_log_slope(&points[..1]), None);
+    assert_eq!(asymptotic(&points).len(), 2);
+    // A wrong interpolation (linear instead of log–log) would miss.
+    let linear_guess = 50.0 + (250.0 - 50.0) * (2.0 - 1.0) / (2.0 - 0.4);
+    assert!((linear_guess - t).abs() > 10.0);
+}
+
+#[test]
+fn the_pareto_front_keeps_only_undominated_points() {
+    let points = [(1.0, 10.0), (2.0, 12.0), (3.0, 5.0), (4.0, 5.0), (5.0, 1.0)];
+    assert_eq!(
+        plot::pareto_front(&points),
+        vec![(1.0, 10.0), (3.0, 5.0), (5.0, 1.0)]
+    );
+}

@@ -1,0 +1,134 @@
+//! The files a scene or model refers to, so that a tool writing output can
+//! refuse to overwrite any of them.
+
+use std::path::{Path, PathBuf};
+
+/// How deep scene → model → material references are followed.
+const MAX_DEPTH: u32 = 4;
+
+/// Every file `path` refers to, itself included: the models of a TOML scene,
+/// the material libraries and texture maps of an OBJ, the external buffers
+/// and images of a glTF. Best effort and infallible: unreadable or malformed
+/// files simply contribute no further references (loading reports those
+/// errors). Paths are as written, joined to the referring file's folder.
+#[must_use]
+pub fn referenced_files(path: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    collect(path, 0, &mut out);
+    out
+}
+
+fn collect(path: &Path, depth: u32, out: &mut Vec<PathBuf>) {
+    if out.iter().any(|p| p == path) {
+        return;
+    }
+    out.push(path.to_path_buf());
+    if depth >= MAX_DEPTH {
+        return;
+    }
+    // Only regular files of a sane size are read for references.
+    let Ok(meta) = std::fs::metadata(path) else {
+        return;
+    };
+    if !meta.is_file() || meta.len() > 1 << 30 {
+        return;
+    }
+    let folder = path.parent().unwrap_or(Path::new(""));
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let mut children = Vec::new();
+    match ext.as_deref() {
+        Some("toml") => {
+            if let Ok(text) = std::fs::read_to_string(path)
+                && let Ok(table) = text.parse::<toml::Table>()
+                && let Some(objects) = table.get("object").and_then(|o| o.as_array())
+            {
+                for object in objects {
+                    if let Some(model) = object.get("model").and_then(|m| m.as_str())
+                        && !model.starts_with("builtin:")
+                    {
+                        children.push(folder.join(model));
+                    }
+                }
+            }
+        }
+        Some("obj") | Some("mtl") => {
+            if let Ok(bytes) = std::fs::read(path) {
+                let text = String::from_utf8_lossy(&bytes);
+                for line in text.lines() {
+                    let mut words = line.split_whitespace();
+                    let Some(keyword) = words.next() else {
+                        continue;
+                    };
+                    let is_ref = keyword == "mtllib"
+                        || keyword.starts_with("map_")
+                        || matches!(keyword, "bump" | "disp" | "decal" | "refl" | "norm");
+                    if is_ref && let Some(name) = words.last() {
+                        children.push(folder.join(name));
+                    }
+                }
+            }
+        }
+        Some("gltf") => {
+            if let Ok(bytes) = std::fs::read(path)
+                && let Ok(root) = serde_json::from_slice::<serde_json::Value>(&bytes)
+            {
+                for key in ["buffers", "images"] {
+                    for item in root
+                        .get(key)
+                        .and_then(|v| v.as_array())
+                        .into_iter()
+                        .flatten()
+                    {
+                        if let Some(uri) = item.get("uri").and_then(|u| u.as_str())
+                            && !uri.starts_with("data:")
+                        {
+                            children.push(folder.join(uri));
+                        }
+                    }
+                }
+            }
+        }
+        _ => {}
+    }
+    for child in children {
+        collect(&child, depth + 1, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assets() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/models")
+    }
+
+    #[test]
+    fn obj_lists_its_material_library_and_textures() {
+        let obj = assets().join("obj-cube-mcguire/cube.obj");
+        let files = referenced_files(&obj);
+        let names: Vec<String> = files
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["cube.obj", "default.mtl", "default.png"]);
+    }
+
+    #[test]
+    fn gltf_lists_external_buffers_but_not_data_uris() {
+        let separate = referenced_files(&assets().join("gltf-Box/glTF/Box.gltf"));
+        assert_eq!(separate.len(), 2, "{separate:?}");
+        assert!(separate[1].ends_with("Box0.bin"));
+        let embedded = referenced_files(&assets().join("gltf-Box/glTF-Embedded/Box.gltf"));
+        assert_eq!(embedded.len(), 1, "{embedded:?}");
+    }
+
+    #[test]
+    fn missing_or_unreadable_files_contribute_only_themselves() {
+        let files = referenced_files(Path::new("/nonexistent/scene.toml"));
+        assert_eq!(files, [PathBuf::from("/nonexistent/scene.toml")]);
+    }
+}
