@@ -134,6 +134,26 @@ pub(crate) fn check_baseline(root: &Path) -> Result<(), String> {
     }
 }
 
+/// The CPU model, core count and load average at the start (Linux; a
+/// plain fallback elsewhere), for the table's timing note.
+fn machine_description() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|info| {
+            info.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_owned())
+        })
+        .unwrap_or_else(|| "an unknown CPU".to_owned());
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next().map(str::to_owned))
+        .map_or_else(String::new, |l| format!(", load average {l} at the start"));
+    format!("{cpu} ({cores} cores available{load})")
+}
+
 fn write(path: &Path, contents: &str) -> Result<(), String> {
     std::fs::write(path, contents).map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -201,12 +221,13 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
         VARIANTS.len(),
         rayon::current_num_threads()
     );
+    let machine = machine_description();
     let rows = run_sweep(&plan, &root, true)?;
     let methods: Vec<&str> = VARIANTS.iter().map(|v| v.name).collect();
     write(&out.join("chart.csv"), &to_csv(&rows))?;
     write(
         &out.join("accuracy-table.md"),
-        &accuracy_table(&rows, &methods, &how),
+        &accuracy_table(&rows, &methods, &how, &machine),
     )?;
     plot::draw_all(&out, &rows, &methods)?;
     eprintln!(

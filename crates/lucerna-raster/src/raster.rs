@@ -446,7 +446,9 @@ fn raster_prim_i32<T: DepthFn, F: OnPass>(
             if inside {
                 let z = depth_in_row(p, depth_at_row(p, y), x);
                 let idx = ((y - rect.y0) * TILE_W + (x - rect.x0)) as usize;
-                if T::passes(z, depth[idx]) && on_pass(idx, x, y, z, e.at_pixel(x, y)) && depth_write
+                if T::passes(z, depth[idx])
+                    && on_pass(idx, x, y, z, e.at_pixel(x, y))
+                    && depth_write
                 {
                     depth[idx] = z;
                 }
@@ -472,6 +474,12 @@ pub(crate) struct Weights {
 }
 
 impl Weights {
+    /// Placeholder for primitives whose varyings are not interpolated.
+    pub const UNUSED: Weights = Weights {
+        inv_w: [1.0; 3],
+        map: BaryMap::Identity,
+    };
+
     /// `original_w` are the `w` of the original triangle's vertices (used
     /// when the primitive is not clipped).
     #[inline(always)]

@@ -115,6 +115,13 @@ fn for_each_prim(chunks: &[Chunk], t: usize, mut f: impl FnMut(u32, &Chunk, u32,
     }
 }
 
+/// Whether no primitive is binned to tile `t` (its pixels keep the clear
+/// values, so its depth need not even be cleared).
+#[inline]
+fn tile_is_empty(chunks: &[Chunk], t: usize) -> bool {
+    chunks.iter().all(|c| c.offsets[t] == c.offsets[t + 1])
+}
+
 fn load_tile<P: Copy>(rows: &[&mut [P]], tile: &mut [P]) {
     for (r, row) in rows.iter().enumerate() {
         let start = r * TILE_W as usize;
@@ -252,6 +259,9 @@ impl Rasterizer {
                     for row in rows.iter_mut() {
                         row.fill(clear);
                     }
+                    if tile_is_empty(&built.chunks, t) {
+                        return 0;
+                    }
                     depth.fill(clear_depth);
                     self.shade_tile(
                         &built.chunks,
@@ -356,6 +366,12 @@ impl Rasterizer {
             .for_each_init(
                 || vec![clear_depth; TILE_PIXELS],
                 |tile, (t, mut rows)| {
+                    if tile_is_empty(&built.chunks, t) {
+                        for row in rows.iter_mut() {
+                            row.fill(clear_depth);
+                        }
+                        return;
+                    }
                     tile.fill(clear_depth);
                     let rect = tile_rect(&vp, t);
                     for_each_prim(&built.chunks, t, |_, _, _, p| {
@@ -385,16 +401,25 @@ impl Rasterizer {
         let rect = tile_rect(vp, t);
         let mut count = 0u64;
         for_each_prim(chunks, t, |_, chunk, _, p| {
-            // Setup only emits triangles whose indices are in range.
-            let tri = triangles[p.triangle as usize];
-            let vs = tri.map(|i| vertices[i as usize]);
-            let values = vs.map(|v| v.varying);
-            let weights = Weights::new(p, &chunk.clips, vs.map(|v| v.position.w));
+            let interpolate = size_of::<V>() != 0 && cfg.interpolation != Interpolation::Flat;
+            // Setup only emits triangles whose indices are in range. Nothing
+            // is fetched for a zero-sized varying (flat shading's `()`), and
+            // the interpolation weights only when they are used.
+            let (values, weights) = if size_of::<V>() == 0 {
+                ([vertices[0].varying; 3], Weights::UNUSED)
+            } else {
+                let vs = triangles[p.triangle as usize].map(|i| vertices[i as usize]);
+                let weights = if interpolate {
+                    Weights::new(p, &chunk.clips, vs.map(|v| v.position.w))
+                } else {
+                    Weights::UNUSED
+                };
+                (vs.map(|v| v.varying), weights)
+            };
             let flat = match cfg.provoking_vertex {
                 ProvokingVertex::First => values[0],
                 ProvokingVertex::Last => values[2],
             };
-            let interpolate = size_of::<V>() != 0 && cfg.interpolation != Interpolation::Flat;
             let front = front_facing(p);
             let e = Edges::new(p, self.rule);
             with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(
@@ -405,7 +430,12 @@ impl Rasterizer {
                 self.rule,
                 depth,
                                 cfg.depth_write,
+                #[inline(always)]
                 |idx, x, y, z, edges| {
+                    // Every stepping path must hand over exactly the values a
+                    // full evaluation gives (checked across the whole test
+                    // suite, which runs with debug assertions).
+                    debug_assert_eq!(edges, e.at_pixel(x, y));
                     count += 1;
                     let varying = if interpolate {
                         V::weighted_sum(values, weights.barycentric(&edges, cfg.interpolation))
@@ -471,6 +501,12 @@ impl Rasterizer {
                     )
                 },
                 |(depth, winner, refs), (t, mut rows)| {
+                    if tile_is_empty(&built.chunks, t) {
+                        for row in rows.iter_mut() {
+                            row.fill(background);
+                        }
+                        return 0;
+                    }
                     depth.fill(cfg.clear_depth);
                     winner.fill(NO_WINNER);
                     refs.clear();

@@ -47,7 +47,7 @@ pub use frame::{Frame, StageTimings};
 pub use options::{
     FlatNormal, MAX_DIMENSION, MAX_SSAA, Method, OptionsError, ParseMethodError, RenderOptions,
 };
-pub use render::{encode_frame, render, render_linear, scene_camera};
+pub use render::{Variant, encode_frame, render, render_linear, render_variant, scene_camera};
 pub use scene::{Object, Scene};
 
 #[cfg(test)]

@@ -19,7 +19,8 @@ use std::time::Instant;
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use lucerna_mesh::{Aabb, Weighting};
 use lucerna_raster::{
-    Buffer2d, ClipVertex, Fragment, FragmentShader, RasterConfig, Rasterizer, Visible,
+    Buffer2d, ClipVertex, Fragment, FragmentShader, Interpolation, RasterConfig, Rasterizer,
+    Visible,
 };
 use lucerna_reflection::{Light, Material, Specular, shade};
 use rayon::prelude::*;
@@ -71,12 +72,42 @@ pub fn scene_camera(scene: &Scene, aspect: f32) -> Camera {
     })
 }
 
-/// Whether Phong renormalises the interpolated normal (always, outside the
-/// negative test that shows why).
+/// Deliberately broken variants of the strategies, for measuring what the
+/// correct ones buy (`cargo xtask chart`, the failure-mode catalogue). Never
+/// use them for pictures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Variant {
+    /// The strategies as documented.
+    #[default]
+    Standard,
+    /// Phong without renormalising the interpolated normal (|n| < 1 inside
+    /// triangles dims and shrinks highlights).
+    PhongUnnormalized,
+    /// Gouraud with affine (screen-space, not perspective-correct)
+    /// interpolation of the vertex colours.
+    AffineInterpolation,
+}
+
+/// Renders one frame like [`render`], with one of the deliberately broken
+/// [`Variant`]s. `Variant::Standard` gives exactly [`render`]'s bytes.
+#[must_use]
+pub fn render_variant(scene: &Scene, options: &RenderOptions, variant: Variant) -> Frame {
+    let normals = match variant {
+        Variant::PhongUnnormalized => NormalInterpolation::Raw,
+        _ => NormalInterpolation::Renormalize,
+    };
+    let interpolation = match variant {
+        Variant::AffineInterpolation => Interpolation::NoPerspective,
+        _ => Interpolation::Perspective,
+    };
+    render_with(scene, &options.clamped(), false, normals, interpolation)
+}
+
+/// Whether Phong renormalises the interpolated normal (always, outside
+/// [`Variant::PhongUnnormalized`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum NormalInterpolation {
     Renormalize,
-    #[cfg(test)]
     Raw,
 }
 
@@ -85,6 +116,22 @@ pub(crate) fn render_impl(
     options: &RenderOptions,
     force_linear: bool,
     normals: NormalInterpolation,
+) -> Frame {
+    render_with(
+        scene,
+        options,
+        force_linear,
+        normals,
+        Interpolation::Perspective,
+    )
+}
+
+fn render_with(
+    scene: &Scene,
+    options: &RenderOptions,
+    force_linear: bool,
+    normals: NormalInterpolation,
+    interpolation: Interpolation,
 ) -> Frame {
     crate::encode::warm_up();
     let mut timings = StageTimings::default();
@@ -107,6 +154,7 @@ pub(crate) fn render_impl(
     };
     let rasterizer = Rasterizer::new(RasterConfig {
         cull: options.cull,
+        interpolation,
         ..RasterConfig::default()
     });
     let background = options.background.clamp(Vec3::ZERO, Vec3::ONE);
@@ -265,6 +313,28 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
     #[inline(always)]
     fn shade(&self, fragment: &Fragment<Vec3>) -> Option<S::Pixel> {
         Some(self.0.pixel(fragment.varying))
+    }
+}
+
+/// Flat's fragment stage: the face's cached pixel (lit on first use). A
+/// named type so that the call inlines into the per-sample loop.
+struct FlatShader<'a, 'g, 'x, S: PixelSink> {
+    context: &'a ShadeContext<'g, 'x>,
+    sink: &'a S,
+    /// One cell per face and side (`sides` = 2 when two-sided).
+    cells: &'a [S::Cell],
+    sides: usize,
+}
+
+impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
+    #[inline(always)]
+    fn shade(&self, fragment: &Fragment<()>) -> Option<S::Pixel> {
+        let back = self.context.two_sided && !fragment.front_facing;
+        let cell = &self.cells[fragment.triangle as usize * self.sides + usize::from(back)];
+        Some(
+            self.sink
+                .cached(cell, || self.context.face_color(fragment.triangle, back)),
+        )
     }
 }
 
@@ -494,6 +564,8 @@ impl ShadeContext<'_, '_> {
     }
 
     /// Flat: the face's one colour (back = lit with the flipped normal).
+    /// Kept out of line: it runs once per face, not per fragment.
+    #[inline(never)]
     fn face_color(&self, triangle: u32, back: bool) -> Vec3 {
         let g = self.geometry;
         let [a, b, c] = g.triangles[triangle as usize].map(|i| i as usize);
@@ -588,11 +660,11 @@ impl ShadeContext<'_, '_> {
                     .collect();
                 timings.vertex_ms += ms_since(start);
                 let start = Instant::now();
-                let two_sided = self.two_sided;
-                let shader = |f: &Fragment<()>| {
-                    let back = two_sided && !f.front_facing;
-                    let cell = &cells[f.triangle as usize * sides + usize::from(back)];
-                    Some(sink.cached(cell, || self.face_color(f.triangle, back)))
+                let shader = FlatShader {
+                    context: self,
+                    sink,
+                    cells: &cells,
+                    sides,
                 };
                 rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
                 timings.raster_ms += ms_since(start);
@@ -650,9 +722,13 @@ impl ShadeContext<'_, '_> {
             }
             Method::Phong => {
                 let start = Instant::now();
-                let resolve =
-                    |_x: u32, _y: u32, visible: &Visible| sink.pixel(self.pixel_color(visible));
-                rasterizer.draw_deferred(&g.clip, &g.triangles, &resolve, clear, &mut target);
+                rasterizer.draw_deferred(
+                    &g.clip,
+                    &g.triangles,
+                    &|_x: u32, _y: u32, visible: &Visible| sink.pixel(self.pixel_color(visible)),
+                    clear,
+                    &mut target,
+                );
                 timings.raster_ms += ms_since(start);
             }
         }

@@ -250,7 +250,7 @@ where
         .collect();
     let x = log_range(timed.iter().map(|r| r.ms[0]));
     // Start at a decade so that the log axis labels every step below 10.
-    let x = 10f64.powf(x.start.log10().floor())..x.end;
+    let x = 10f64.powf((x.start * 1.3).log10().floor())..x.end;
     let y = log_range(timed.iter().map(|r| r.metrics.interior_code_rmse));
     let mut chart = ChartBuilder::on(root)
         .caption(

@@ -30,9 +30,9 @@ fn with_method(scene: &Scene, options: &RenderOptions, method: Method) -> Frame 
 /// The variants on the chart: `flat` lights each face with the mean of its
 /// vertex normals (the seed's rule, the renderer's default),
 /// `flat-geometric` with its geometric normal (the accuracy notes' rule).
-/// The failure variants of the protocol
-/// ("Phong without renormalisation", "Gouraud with affine interpolation")
-/// and the adaptive strategy join here once `lucerna-shading` exposes them.
+/// `phong-unnormalized` and `gouraud-affine` are the protocol's failure
+/// variants (`lucerna_shading::Variant`); the adaptive strategy joins here
+/// once `lucerna-shading` has it.
 pub(crate) const VARIANTS: &[Variant] = &[
     Variant {
         name: "flat",
@@ -58,6 +58,32 @@ pub(crate) const VARIANTS: &[Variant] = &[
     Variant {
         name: "phong",
         render: |s, o| with_method(s, o, Method::Phong),
+    },
+    Variant {
+        name: "phong-unnormalized",
+        render: |s, o| {
+            lucerna_shading::render_variant(
+                s,
+                &RenderOptions {
+                    method: Method::Phong,
+                    ..*o
+                },
+                lucerna_shading::Variant::PhongUnnormalized,
+            )
+        },
+    },
+    Variant {
+        name: "gouraud-affine",
+        render: |s, o| {
+            lucerna_shading::render_variant(
+                s,
+                &RenderOptions {
+                    method: Method::Gouraud,
+                    ..*o
+                },
+                lucerna_shading::Variant::AffineInterpolation,
+            )
+        },
     },
 ];
 
