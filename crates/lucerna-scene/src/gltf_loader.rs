@@ -113,8 +113,15 @@ pub(crate) fn load_gltf(file: &Path, bytes: &[u8]) -> Result<LoadedModel, SceneE
         .map_err(|e| SceneError::new(file, format!("malformed glTF: {e}")))?;
     let gltf::Gltf { document, blob } = gltf;
     let folder = file.parent().unwrap_or(Path::new("."));
-    let buffers = gltf::import_buffers(&document, Some(folder), blob)
-        .map_err(|e| SceneError::new(file, format!("glTF buffer: {e}")))?;
+    let buffers = gltf::import_buffers(&document, Some(folder), blob).map_err(|e| {
+        let problem = match e {
+            gltf::Error::Base64(e) => {
+                format!("glTF buffer: a data: URI is not valid base64 ({e})")
+            }
+            e => format!("glTF buffer: {e}"),
+        };
+        SceneError::new(file, problem)
+    })?;
 
     let mut loader = Loader {
         file,

@@ -25,7 +25,7 @@ const ERRORS: &[(&str, &str)] = &[
     ),
     (
         "bad-base64.gltf",
-        ": glTF buffer: Invalid byte 33, offset 8.",
+        ": glTF buffer: a data: URI is not valid base64 (Invalid byte 33, offset 8.)",
     ),
     (
         "short-buffer.gltf",
