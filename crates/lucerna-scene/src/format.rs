@@ -461,12 +461,7 @@ fn image_and_shading(ctx: &Ctx<'_>, file: &SceneFile) -> Result<RenderOptions, S
             MethodName::Flat => Method::Flat,
             MethodName::Gouraud => Method::Gouraud,
             MethodName::Phong => Method::Phong,
-            MethodName::Adaptive => {
-                return Err(ctx.error(
-                    m.span(),
-                    "method \"adaptive\" is not available yet: use \"flat\", \"gouraud\" or \"phong\"",
-                ));
-            }
+            MethodName::Adaptive => Method::Adaptive,
         };
     }
     if let Some(s) = shading.specular {

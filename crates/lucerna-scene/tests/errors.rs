@@ -254,11 +254,14 @@ fn image_size_over_the_limit() {
 }
 
 #[test]
-fn adaptive_method_is_not_available_yet() {
-    let e = toml_error("[shading]\nmethod = \"adaptive\"\n[[object]]\nmodel = \"builtin:cube\"\n");
+fn adaptive_method_parses_and_unknown_methods_are_named() {
+    let ok = load_toml_str(
+        "[shading]\nmethod = \"adaptive\"\n[[object]]\nmodel = \"builtin:cube\"\n",
+        Path::new("s.toml"),
+    );
     assert_eq!(
-        e,
-        "scene.toml:2:10: method \"adaptive\" is not available yet: use \"flat\", \"gouraud\" or \"phong\""
+        ok.unwrap().options.method,
+        lucerna_shading::Method::Adaptive
     );
     let e = toml_error("[shading]\nmethod = \"toon\"\n[[object]]\nmodel = \"builtin:cube\"\n");
     assert_eq!(

@@ -12,7 +12,8 @@ use crate::Encoding;
 /// (Phong), the lazily computed face colours (flat) and the 8-bit encoding
 /// all run inside the rasterizer's tile loop, so their time is part of
 /// `raster_ms`. `shade_ms` is the lighting that runs as a separate pass
-/// (Gouraud's per-vertex lighting); it is 0 for flat and Phong.
+/// (Gouraud's per-vertex lighting, adaptive's vertex lighting and
+/// per-triangle decisions); it is 0 for flat and Phong.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimings {
     /// Vertex stage: world positions and normals, clip-space positions,
@@ -56,6 +57,10 @@ pub struct Frame {
     pub linear: Option<Buffer2d<Vec3>>,
     /// Per-stage wall-clock times.
     pub timings: StageTimings,
+    /// [`crate::Method::Adaptive`] only: how many triangles it gave flat,
+    /// Gouraud and Phong shading, in that order (they sum to the triangle
+    /// count). `None` for the other methods.
+    pub adaptive_counts: Option<[u64; 3]>,
 }
 
 impl Frame {

@@ -27,11 +27,25 @@ pub enum Method {
     /// Once per visible pixel with the interpolated, renormalised normal.
     #[default]
     Phong,
+    /// Per triangle the cheapest of flat, Gouraud and Phong that stays
+    /// within [`RenderOptions::tolerance_codes`] of Phong, decided from the
+    /// triangle's own lighting (vertices, edge midpoints, centroid) and the
+    /// specular lobe width against the spread of its normals.
+    Adaptive,
 }
 
 impl Method {
-    /// All methods, in the seed's order (flat, Gouraud, Phong).
+    /// The seed's three methods, in its order (flat, Gouraud, Phong): the
+    /// set the goldens and contact sheets cover.
     pub const ALL: [Method; 3] = [Method::Flat, Method::Gouraud, Method::Phong];
+
+    /// Every method, [`Method::Adaptive`] included.
+    pub const EVERY: [Method; 4] = [
+        Method::Flat,
+        Method::Gouraud,
+        Method::Phong,
+        Method::Adaptive,
+    ];
 
     /// The lower-case name used by files and the command line.
     #[must_use]
@@ -40,6 +54,7 @@ impl Method {
             Method::Flat => "flat",
             Method::Gouraud => "gouraud",
             Method::Phong => "phong",
+            Method::Adaptive => "adaptive",
         }
     }
 }
@@ -58,7 +73,7 @@ impl fmt::Display for ParseMethodError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "unknown shading method `{}` (expected flat, gouraud or phong)",
+            "unknown shading method `{}` (expected flat, gouraud, phong or adaptive)",
             self.0
         )
     }
@@ -69,9 +84,10 @@ impl std::error::Error for ParseMethodError {}
 impl FromStr for Method {
     type Err = ParseMethodError;
 
-    /// Parses `flat`, `gouraud` or `phong` (ASCII case-insensitive).
+    /// Parses `flat`, `gouraud`, `phong` or `adaptive` (ASCII
+    /// case-insensitive).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Method::ALL
+        Method::EVERY
             .into_iter()
             .find(|m| m.name().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| ParseMethodError(s.to_owned()))
@@ -113,11 +129,15 @@ pub struct RenderOptions {
     pub background: Vec3,
     /// Output encoding of the 8-bit image.
     pub encoding: Encoding,
+    /// [`Method::Adaptive`]'s error budget per triangle, in 8-bit codes of
+    /// the output encoding (finite, ≥ 0; default 1). Other methods ignore it.
+    pub tolerance_codes: f32,
 }
 
 impl Default for RenderOptions {
     /// 800 × 600, Phong, the seed's `r·v` specular, one-sided, no culling,
-    /// vertex-mean flat normals, no supersampling, black, sRGB.
+    /// vertex-mean flat normals, no supersampling, black, sRGB, an adaptive
+    /// tolerance of 1 code.
     fn default() -> Self {
         RenderOptions {
             width: 800,
@@ -130,6 +150,7 @@ impl Default for RenderOptions {
             ssaa: 1,
             background: Vec3::ZERO,
             encoding: Encoding::Srgb,
+            tolerance_codes: 1.0,
         }
     }
 }
@@ -155,6 +176,8 @@ pub enum OptionsError {
     },
     /// The background colour has a negative or non-finite channel.
     Background(Vec3),
+    /// The adaptive tolerance is negative or not finite.
+    Tolerance(f32),
 }
 
 impl fmt::Display for OptionsError {
@@ -176,6 +199,9 @@ impl fmt::Display for OptionsError {
             ),
             OptionsError::Background(c) => {
                 write!(f, "background colour {c} must be finite and non-negative")
+            }
+            OptionsError::Tolerance(t) => {
+                write!(f, "adaptive tolerance {t} must be finite and non-negative")
             }
         }
     }
@@ -215,6 +241,9 @@ impl RenderOptions {
         if !self.background.is_finite() || self.background.min_element() < 0.0 {
             return Err(OptionsError::Background(self.background));
         }
+        if !self.tolerance_codes.is_finite() || self.tolerance_codes < 0.0 {
+            return Err(OptionsError::Tolerance(self.tolerance_codes));
+        }
         Ok(())
     }
 
@@ -234,6 +263,11 @@ impl RenderOptions {
         } else {
             Vec3::ZERO
         };
+        o.tolerance_codes = if o.tolerance_codes.is_nan() {
+            1.0
+        } else {
+            o.tolerance_codes.clamp(0.0, f32::MAX)
+        };
         o
     }
 }
@@ -244,7 +278,7 @@ mod tests {
 
     #[test]
     fn method_names_round_trip() {
-        for m in Method::ALL {
+        for m in Method::EVERY {
             assert_eq!(m.to_string().parse::<Method>(), Ok(m));
         }
         assert_eq!("PHONG".parse::<Method>(), Ok(Method::Phong));
@@ -275,6 +309,14 @@ mod tests {
             },
             RenderOptions {
                 background: Vec3::new(-1.0, 0.0, 0.0),
+                ..good
+            },
+            RenderOptions {
+                tolerance_codes: f32::NAN,
+                ..good
+            },
+            RenderOptions {
+                tolerance_codes: -1.0,
                 ..good
             },
         ];

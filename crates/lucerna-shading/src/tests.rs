@@ -571,3 +571,163 @@ fn uncovered_pixels_get_the_background_for_every_method() {
         }
     }
 }
+
+/// The sphere scenes of the adaptive tests: the anchors' lights and camera,
+/// a uv sphere of `slices` × `stacks`, the anchor material with `ks` and
+/// `shininess`.
+fn adaptive_sphere(slices: u32, stacks: u32, ks: f32, shininess: f32) -> Scene {
+    let mut scene = AnchorSphere::LowPoly.scene();
+    scene.objects[0].mesh = shapes::uv_sphere(1.0, slices, stacks);
+    scene.objects[0].material = Material::new(
+        Vec3::splat(0.1),
+        Vec3::new(0.7, 0.5, 0.3),
+        Vec3::splat(ks),
+        shininess,
+        Vec3::ZERO,
+    )
+    .unwrap();
+    scene
+}
+
+fn srgb_options(method: Method, tolerance_codes: f32) -> RenderOptions {
+    RenderOptions {
+        width: 320,
+        height: 180,
+        method,
+        encoding: Encoding::Srgb,
+        tolerance_codes,
+        ..RenderOptions::default()
+    }
+}
+
+/// The largest channel difference between two frames over the pixels the
+/// mesh covers (both frames see the same triangle there: same geometry).
+fn max_covered_difference(a: &Frame, b: &Frame, vis: &Buffer2d<Option<Visible>>) -> u8 {
+    let mut worst = 0;
+    for y in 0..a.height {
+        for x in 0..a.width {
+            if vis.get(x, y).is_some() {
+                let (p, q) = (a.pixel(x, y), b.pixel(x, y));
+                for c in 0..3 {
+                    worst = worst.max(p[c].abs_diff(q[c]));
+                }
+            }
+        }
+    }
+    worst
+}
+
+/// Adaptive at `tolerance` against Phong: (max covered difference, counts).
+fn adaptive_against_phong(scene: &Scene, tolerance: f32) -> (u8, [u64; 3]) {
+    let adaptive = render(scene, &srgb_options(Method::Adaptive, tolerance));
+    let phong = render(scene, &srgb_options(Method::Phong, tolerance));
+    assert_eq!(phong.adaptive_counts, None);
+    let vis = visibility(scene, 320, 180);
+    let counts = adaptive
+        .adaptive_counts
+        .expect("adaptive reports its counts");
+    assert_eq!(
+        counts.iter().sum::<u64>(),
+        scene.triangle_count() as u64,
+        "{counts:?}"
+    );
+    (max_covered_difference(&adaptive, &phong, &vis), counts)
+}
+
+#[test]
+fn adaptive_stays_within_one_code_of_phong() {
+    let scenes = [
+        ("low-poly anchor", AnchorSphere::LowPoly.scene()),
+        ("fine sphere", adaptive_sphere(96, 48, 0.5, 30.0)),
+        ("coarse sharp", adaptive_sphere(12, 6, 0.8, 200.0)),
+    ];
+    for (name, scene) in &scenes {
+        let (worst, counts) = adaptive_against_phong(scene, 1.0);
+        assert!(worst <= 1, "{name}: {worst} codes off Phong, {counts:?}");
+    }
+}
+
+#[test]
+fn adaptive_gives_fine_meshes_cheap_methods_and_sharp_highlights_phong() {
+    let (_, fine) = adaptive_against_phong(&adaptive_sphere(96, 48, 0.5, 30.0), 1.0);
+    let total: u64 = fine.iter().sum();
+    assert!(
+        (fine[0] + fine[1]) * 2 > total,
+        "fine sphere: most triangles should be flat or Gouraud, got {fine:?}"
+    );
+    let (_, coarse) = adaptive_against_phong(&adaptive_sphere(12, 6, 0.8, 200.0), 1.0);
+    assert!(coarse[2] > 0, "coarse sphere, sharp highlight: {coarse:?}");
+}
+
+#[test]
+fn adaptive_is_deterministic_across_thread_counts() {
+    let scene = adaptive_sphere(16, 8, 0.0, 20.0);
+    let frames: Vec<Frame> = [1, 2, 3]
+        .into_iter()
+        .map(|threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| render(&scene, &srgb_options(Method::Adaptive, 1.0)))
+        })
+        .collect();
+    let counts = frames[0].adaptive_counts.unwrap();
+    assert_eq!(counts.iter().sum::<u64>(), scene.triangle_count() as u64);
+    for f in &frames[1..] {
+        assert_eq!(f.adaptive_counts, Some(counts));
+        assert_eq!(f.pixels, frames[0].pixels);
+    }
+}
+
+/// The negative test: a tolerance so large that every triangle goes flat
+/// (a deliberately wrong decision) breaks the one-code bound.
+#[test]
+fn forcing_every_triangle_flat_breaks_the_bound() {
+    let scene = AnchorSphere::LowPoly.scene();
+    let (worst, counts) = adaptive_against_phong(&scene, 1e30);
+    assert_eq!(counts, [scene.triangle_count() as u64, 0, 0]);
+    assert!(
+        worst > 1,
+        "all-flat should be visibly off Phong, got {worst}"
+    );
+}
+
+#[test]
+fn adaptive_linear_and_supersampled_paths_agree_with_phong() {
+    let scene = adaptive_sphere(48, 24, 0.5, 30.0);
+    let options = RenderOptions {
+        ssaa: 2,
+        ..srgb_options(Method::Adaptive, 1.0)
+    };
+    let adaptive = render(&scene, &options);
+    let phong = render(
+        &scene,
+        &RenderOptions {
+            method: Method::Phong,
+            ..options
+        },
+    );
+    let vis = visibility(&scene, 320, 180);
+    // Supersampled pixels at the silhouette mix coverage; interior ones
+    // average four within-one-code samples.
+    let mut worst = 0;
+    for y in 1..179 {
+        for x in 1..319 {
+            let interior = [(0i32, 0i32), (1, 0), (-1, 0), (0, 1), (0, -1)]
+                .iter()
+                .all(|&(dx, dy)| vis.get((x + dx) as u32, (y + dy) as u32).is_some());
+            if interior {
+                let (p, q) = (
+                    adaptive.pixel(x as u32, y as u32),
+                    phong.pixel(x as u32, y as u32),
+                );
+                for c in 0..3 {
+                    worst = worst.max(p[c].abs_diff(q[c]));
+                }
+            }
+        }
+    }
+    assert!(worst <= 1, "{worst}");
+    assert!(adaptive.adaptive_counts.is_some());
+}

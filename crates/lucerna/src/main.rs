@@ -120,6 +120,7 @@ enum MethodArg {
     Flat,
     Gouraud,
     Phong,
+    Adaptive,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -368,6 +369,7 @@ fn method_of(arg: MethodArg) -> Method {
         MethodArg::Flat => Method::Flat,
         MethodArg::Gouraud => Method::Gouraud,
         MethodArg::Phong => Method::Phong,
+        MethodArg::Adaptive => Method::Adaptive,
     }
 }
 
@@ -446,6 +448,15 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
 
     if args.shared.timings {
         print_timings(load_ms, &loaded, &stages, encode_ms, &frame_ms);
+        if let Some([flat, gouraud, phong]) = frame.adaptive_counts {
+            let total = (flat + gouraud + phong).max(1) as f64;
+            println!(
+                "adaptive  flat {flat} ({:.1} %), gouraud {gouraud} ({:.1} %), phong {phong} ({:.1} %) triangles",
+                100.0 * flat as f64 / total,
+                100.0 * gouraud as f64 / total,
+                100.0 * phong as f64 / total
+            );
+        }
     }
     if let Some(path) = &args.stats {
         let threads = rayon::current_num_threads();
@@ -600,6 +611,7 @@ fn compare(args: &CompareArgs) -> Result<(), CliError> {
         encoding: options.encoding,
         linear: None,
         timings: StageTimings::default(),
+        adaptive_counts: None,
     };
     let start = Instant::now();
     write_atomically(&args.output, |file| format.write(&sheet, file))

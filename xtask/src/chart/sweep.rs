@@ -31,8 +31,8 @@ fn with_method(scene: &Scene, options: &RenderOptions, method: Method) -> Frame 
 /// vertex normals (the seed's rule, the renderer's default),
 /// `flat-geometric` with its geometric normal (the accuracy notes' rule).
 /// `phong-unnormalized` and `gouraud-affine` are the protocol's failure
-/// variants (`lucerna_shading::Variant`); the adaptive strategy joins here
-/// once `lucerna-shading` has it.
+/// variants (`lucerna_shading::Variant`); `adaptive` is
+/// `Method::Adaptive` at its default tolerance of 1 code.
 pub(crate) const VARIANTS: &[Variant] = &[
     Variant {
         name: "flat",
@@ -58,6 +58,10 @@ pub(crate) const VARIANTS: &[Variant] = &[
     Variant {
         name: "phong",
         render: |s, o| with_method(s, o, Method::Phong),
+    },
+    Variant {
+        name: "adaptive",
+        render: |s, o| with_method(s, o, Method::Adaptive),
     },
     Variant {
         name: "phong-unnormalized",
