@@ -33,6 +33,7 @@
 
 #![forbid(unsafe_code)]
 
+mod adaptive;
 pub mod bench_scenes;
 mod camera;
 mod encode;
