@@ -2,8 +2,9 @@
 //! §2.1 and §6(2)).
 //!
 //! Sweeps the lat-long sphere (N ∈ {4 … 192}) and the icosphere (levels
-//! 1–6) against the analytic sphere, and two models (a tilted torus mesh and
-//! the Kenney taxi) against the ray cast of the same mesh, for every
+//! 1–6) against the analytic sphere, and three models (a tilted torus mesh,
+//! the Kenney taxi and the Utah teapot) against the ray cast of the same
+//! mesh, for every
 //! [`sweep::VARIANTS`] entry; measures interior and all-pixel error and the
 //! median frame time at 1 and 2 threads; writes `docs/chart.csv`, the charts
 //! (`docs/chart-error-vs-triangles.{svg,png}`,
@@ -82,6 +83,7 @@ pub(crate) fn run_sweep(plan: &Plan, root: &Path, verbose: bool) -> Result<Vec<R
                 method: variant.name.to_owned(),
                 metrics,
                 ms,
+                shares: Row::shares_of(&frame),
             });
         }
         if verbose {
@@ -217,7 +219,7 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
         "chart: {} lat-long + {} icosphere cases{}, {} variants, {} rayon threads",
         plan.lat_long.len(),
         plan.icosphere.len(),
-        if plan.models { " + 2 models" } else { "" },
+        if plan.models { " + 3 models" } else { "" },
         VARIANTS.len(),
         rayon::current_num_threads()
     );

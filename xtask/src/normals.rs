@@ -9,6 +9,16 @@
 //! weighting under 3° on every jittered surface at N ≥ 64) and the speed of
 //! each weighting on a 1M-triangle jittered sphere (median of 5, one thread).
 //!
+//! **Mesh validity precondition** (accuracy.md §6(3)3, applied to the normal
+//! bound): every mesh's folded triangles (face normal against the analytic
+//! normals at its corners) and non-manifold edges are counted first; the
+//! interior vertices that touch one are *invalid* (their fan is not a
+//! disc that the surface's tangent plane sees from one side, so no one-ring
+//! normal is defined there). Every row reports the maximum over all interior
+//! vertices, over the valid ones, and over the invalid ones with their count;
+//! the 3° bound applies to the valid vertices. A self-check runs the same
+//! bound on uniform weighting, which must fail it (else the check is broken).
+//!
 //! Options: `--quick` stops at N = 64 and skips nothing else.
 
 use std::fmt::Write as _;
@@ -34,9 +44,28 @@ struct Row {
     jitter: f32,
     n: u32,
     weighting: Weighting,
+    /// Over every interior vertex.
     mean: f64,
     p95: f64,
     max: f64,
+    /// Max over the valid interior vertices (no folded triangle, no
+    /// non-manifold edge).
+    valid_max: f64,
+    /// Max over the invalid interior vertices (0 when there are none).
+    invalid_max: f64,
+    validity: Validity,
+}
+
+/// The mesh validity precondition of one mesh.
+#[derive(Clone, Copy, Default)]
+struct Validity {
+    /// Triangles whose face normal points against the sum of the analytic
+    /// normals at its corners.
+    folded: usize,
+    /// Edges used by more than two triangles.
+    non_manifold: usize,
+    /// Interior vertices that touch a folded triangle or a non-manifold edge.
+    invalid_vertices: usize,
 }
 
 fn angle_deg(a: Vec3, b: Vec3) -> f64 {
@@ -55,13 +84,10 @@ fn summarise(errors: &mut [f64]) -> (f64, f64, f64) {
     (mean, errors[rank - 1], errors[errors.len() - 1])
 }
 
-/// Minimum radius ratio (2 r_in / r_circ, 1 for equilateral) and the number
-/// of folded triangles (face normal against the analytic normal at its corners).
-fn mesh_quality(mesh: &Mesh, exact: &[Vec3]) -> (f64, usize) {
+/// Minimum radius ratio (2 r_in / r_circ, 1 for equilateral) of `mesh`.
+fn min_radius_ratio(mesh: &Mesh) -> f64 {
     let mut min_ratio = f64::INFINITY;
-    let mut folded = 0;
-    let faces = mesh.face_normals();
-    for (t, tri) in mesh.indices().iter().enumerate() {
+    for tri in mesh.indices() {
         let p = tri.map(|v| mesh.positions()[v as usize].as_dvec3());
         let (a, b, c) = (
             p[1].distance(p[2]),
@@ -77,12 +103,100 @@ fn mesh_quality(mesh: &Mesh, exact: &[Vec3]) -> (f64, usize) {
             0.0
         };
         min_ratio = min_ratio.min(ratio);
+    }
+    min_ratio
+}
+
+/// The mesh validity precondition: folded triangles (face normal against
+/// the analytic normals at its corners), non-manifold edges (more than two
+/// triangles), and which vertices touch either.
+fn validity(mesh: &Mesh, exact: &[Vec3], interior: &[bool]) -> (Validity, Vec<bool>) {
+    let mut invalid = vec![false; mesh.vertex_count()];
+    let mut folded = 0;
+    let faces = mesh.face_normals();
+    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(3 * mesh.triangle_count());
+    for (t, tri) in mesh.indices().iter().enumerate() {
         let reference: DVec3 = tri.iter().map(|&v| exact[v as usize].as_dvec3()).sum();
         if faces[t].as_dvec3().dot(reference) < 0.0 {
             folded += 1;
+            for &v in tri {
+                invalid[v as usize] = true;
+            }
+        }
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            edges.push((a.min(b), a.max(b)));
         }
     }
-    (min_ratio, folded)
+    edges.sort_unstable();
+    let mut non_manifold = 0;
+    for run in edges.chunk_by(|a, b| a == b) {
+        if run.len() > 2 {
+            non_manifold += 1;
+            invalid[run[0].0 as usize] = true;
+            invalid[run[0].1 as usize] = true;
+        }
+    }
+    let invalid_vertices = invalid
+        .iter()
+        .zip(interior)
+        .filter(|&(&bad, &inside)| bad && inside)
+        .count();
+    (
+        Validity {
+            folded,
+            non_manifold,
+            invalid_vertices,
+        },
+        invalid,
+    )
+}
+
+/// The protocol's bound for the default weighting: max error under 3° at the
+/// valid interior vertices of every jittered surface at N ≥ 64. One message
+/// per row of `weighting` that breaks it.
+fn bound_failures(rows: &[Row], weighting: Weighting) -> Vec<String> {
+    rows.iter()
+        .filter(|r| {
+            r.weighting == weighting && r.jitter > 0.0 && r.n >= 64 && r.valid_max >= DEFAULT_MAX_DEG
+        })
+        .map(|r| {
+            format!(
+                "{} has max error {:.3}° at the valid vertices of jittered {} N={} (bound {DEFAULT_MAX_DEG}°; all vertices {:.3}°)",
+                r.weighting.name(),
+                r.valid_max,
+                r.surface,
+                r.n,
+                r.max
+            )
+        })
+        .collect()
+}
+
+/// Every row of one mesh and weighting: errors at the interior vertices, all
+/// and split by validity.
+fn measure(
+    sample: &lucerna_mesh::shapes::SampledSurface,
+    invalid: &[bool],
+    weighting: Weighting,
+) -> (f64, f64, f64, f64, f64) {
+    let normals = sample.mesh.vertex_normals(weighting);
+    let mut errors = Vec::new();
+    let (mut valid_max, mut invalid_max) = (0.0f64, 0.0f64);
+    for v in 0..normals.len() {
+        if !sample.interior[v] {
+            continue;
+        }
+        let error = angle_deg(normals[v], sample.exact_normals[v]);
+        errors.push(error);
+        if invalid[v] {
+            invalid_max = invalid_max.max(error);
+        } else {
+            valid_max = valid_max.max(error);
+        }
+    }
+    let (mean, p95, max) = summarise(&mut errors);
+    (mean, p95, max, valid_max, invalid_max)
 }
 
 /// The unit cube with one diagonal per face from its first corner (§6(1)(2)).
@@ -123,48 +237,53 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
     let mut rows = Vec::new();
 
     println!("Vertex-normal angular error vs analytic normals, degrees, interior vertices");
-    println!("(accuracy.md §6(1); f32 meshes, errors in f64; seed {SEED:#x})\n");
+    println!("(accuracy.md §6(1); f32 meshes, errors in f64; seed {SEED:#x})");
     println!(
-        "{:<13} {:>6} {:>4} {:>8} {:>8} | {:>10} {:>10} {:>10}",
-        "surface", "jitter", "N", "min r.r.", "folded", "weighting", "mean", "max"
+        "Validity precondition (accuracy.md §6(3)3): vertices touching a folded triangle or a\n\
+         non-manifold edge are invalid; `valid max` is the max over the others, `inv. max` over them.\n"
+    );
+    println!(
+        "{:<13} {:>6} {:>4} {:>8} {:>6} {:>4} {:>5} | {:>8} {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "surface",
+        "jitter",
+        "N",
+        "min r.r.",
+        "folded",
+        "n.m.",
+        "inv.",
+        "weighting",
+        "mean",
+        "p95",
+        "max",
+        "valid max",
+        "inv. max"
     );
     for surface in Surface::PROTOCOL {
         for jitter in [0.0, surface.protocol_jitter()] {
             for &n in resolutions {
                 let sample = grid(surface, n, jitter, SEED);
-                let (min_ratio, folded) = mesh_quality(&sample.mesh, &sample.exact_normals);
+                let min_ratio = min_radius_ratio(&sample.mesh);
+                let (validity, invalid) =
+                    validity(&sample.mesh, &sample.exact_normals, &sample.interior);
                 for weighting in Weighting::ALL {
-                    let normals = sample.mesh.vertex_normals(weighting);
-                    let mut errors: Vec<f64> = normals
-                        .iter()
-                        .zip(&sample.exact_normals)
-                        .zip(&sample.interior)
-                        .filter(|&(_, &inside)| inside)
-                        .map(|((&n, &exact), _)| angle_deg(n, exact))
-                        .collect();
-                    let (mean, p95, max) = summarise(&mut errors);
+                    let (mean, p95, max, valid_max, invalid_max) =
+                        measure(&sample, &invalid, weighting);
                     println!(
-                        "{:<13} {:>6} {:>4} {:>8.1e} {:>8} | {:>10} {:>10.3e} {:>10.3e}",
+                        "{:<13} {:>6} {:>4} {:>8.1e} {:>6} {:>4} {:>5} | {:>8} {:>9.3e} {:>9.3e} {:>9.3e} {:>9.3e} {:>9.3e}",
                         surface.name(),
                         jitter,
                         n,
                         min_ratio,
-                        folded,
+                        validity.folded,
+                        validity.non_manifold,
+                        validity.invalid_vertices,
                         weighting.name(),
                         mean,
-                        max
+                        p95,
+                        max,
+                        valid_max,
+                        invalid_max
                     );
-                    if weighting == Weighting::default()
-                        && jitter > 0.0
-                        && n >= 64
-                        && max >= DEFAULT_MAX_DEG
-                    {
-                        failures.push(format!(
-                            "default weighting {} has max error {max:.3}° on jittered {} N={n} (bound {DEFAULT_MAX_DEG}°)",
-                            weighting.name(),
-                            surface.name()
-                        ));
-                    }
                     if weighting == Weighting::Max
                         && surface == Surface::Sphere
                         && max > MAX_ON_SPHERE_DEG
@@ -181,15 +300,38 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
                         mean,
                         p95,
                         max,
+                        valid_max,
+                        invalid_max,
+                        validity,
                     });
                 }
             }
         }
     }
+    failures.extend(
+        bound_failures(&rows, Weighting::default())
+            .into_iter()
+            .map(|f| format!("default weighting {f}")),
+    );
+    // The bound check must be able to fail: uniform weighting breaks it.
+    let negative = bound_failures(&rows, Weighting::Uniform);
+    if negative.is_empty() {
+        failures.push(
+            "self-check: uniform weighting passes the 3° bound, so the bound check cannot fail"
+                .to_string(),
+        );
+    } else {
+        println!(
+            "\nself-check: the 3° bound rejects uniform weighting ({} rows, e.g. {})",
+            negative.len(),
+            negative[0]
+        );
+    }
 
     print_convergence(&rows);
     check_cube(&mut failures);
     print_markdown(&rows, *resolutions.last().unwrap_or(&64));
+    print_jittered_markdown(&rows, 64);
     write_csv(&rows)?;
     time_weightings();
 
@@ -330,19 +472,86 @@ fn print_markdown(rows: &[Row], n: u32) {
     println!("{text}");
 }
 
+/// The table of the jittered surfaces at `n` for the crate docs: mean / p95 /
+/// max over all interior vertices / max over the valid ones, and the
+/// validity counts.
+fn print_jittered_markdown(rows: &[Row], n: u32) {
+    let mut text = format!(
+        "\n| jittered @ N={n} (folded, invalid vertices) | {} |\n|---|{}\n",
+        Weighting::ALL.map(|w| w.name()).join(" | "),
+        "---|".repeat(Weighting::ALL.len())
+    );
+    let mut keys: Vec<&str> = Vec::new();
+    for r in rows {
+        if r.n == n && r.jitter > 0.0 && !keys.contains(&r.surface) {
+            keys.push(r.surface);
+        }
+    }
+    for surface in keys {
+        let of = |w: Weighting| {
+            rows.iter()
+                .find(|r| r.n == n && r.surface == surface && r.jitter > 0.0 && r.weighting == w)
+        };
+        let Some(first) = of(Weighting::Max) else {
+            continue;
+        };
+        let cells: Vec<String> = Weighting::ALL
+            .iter()
+            .map(|&w| {
+                of(w).map_or_else(String::new, |r| {
+                    format!(
+                        "{} / {} / {} / **{}**",
+                        short(r.mean),
+                        short(r.p95),
+                        short(r.max),
+                        short(r.valid_max)
+                    )
+                })
+            })
+            .collect();
+        let _ = writeln!(
+            text,
+            "| {surface} ±{} ({}, {}) | {} |",
+            first.jitter,
+            first.validity.folded,
+            first.validity.invalid_vertices,
+            cells.join(" | ")
+        );
+    }
+    println!("{text}");
+}
+
+/// Three significant digits, in e-notation below 0.01.
+fn short(value: f64) -> String {
+    if value != 0.0 && value.abs() < 0.01 {
+        format!("{value:.1e}")
+    } else {
+        format!("{value:.3}")
+    }
+}
+
 fn write_csv(rows: &[Row]) -> Result<(), String> {
-    let mut csv = String::from("surface,jitter,n,weighting,mean_deg,p95_deg,max_deg\n");
+    // The issue's seven columns first, then the validity precondition's.
+    let mut csv = String::from(
+        "surface,jitter,n,weighting,mean_deg,p95_deg,max_deg,\
+         valid_max_deg,invalid_max_deg,folded_triangles,non_manifold_edges,invalid_vertices\n",
+    );
     for r in rows {
         let _ = writeln!(
             csv,
-            "{},{},{},{},{:e},{:e},{:e}",
+            "{},{},{},{},{:e},{:e},{:e},{:e},{:e},{},{},{}",
             r.surface,
             r.jitter,
             r.n,
             r.weighting.name(),
             r.mean,
             r.p95,
-            r.max
+            r.max,
+            r.valid_max,
+            r.invalid_max,
+            r.validity.folded,
+            r.validity.non_manifold,
+            r.validity.invalid_vertices
         );
     }
     let dir = crate::target_dir();
@@ -356,6 +565,14 @@ fn write_csv(rows: &[Row]) -> Result<(), String> {
 /// ns per triangle on the 1 046 528-triangle jittered sphere (N = 512),
 /// median of 5 runs, one thread (the computation is sequential).
 fn time_weightings() {
+    // with_computed_normals uses rayon: time everything on one thread.
+    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(pool) => pool.install(time_weightings_here),
+        Err(e) => println!("\nno one-thread pool ({e}): timings skipped"),
+    }
+}
+
+fn time_weightings_here() {
     let sample = grid(Surface::Sphere, 512, 0.35, SEED);
     let mesh = sample.mesh;
     let triangles = mesh.triangle_count() as f64;
@@ -406,4 +623,67 @@ fn time_weightings() {
         seconds * 1e3,
         seconds * 1e9 / triangles
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rows of one jittered protocol surface at `n` for `weighting`.
+    fn jittered_row(surface: Surface, n: u32, weighting: Weighting) -> Row {
+        let jitter = surface.protocol_jitter();
+        let sample = grid(surface, n, jitter, SEED);
+        let (counts, invalid) = validity(&sample.mesh, &sample.exact_normals, &sample.interior);
+        let (mean, p95, max, valid_max, invalid_max) = measure(&sample, &invalid, weighting);
+        Row {
+            surface: surface.name(),
+            jitter,
+            n,
+            weighting,
+            mean,
+            p95,
+            max,
+            valid_max,
+            invalid_max,
+            validity: counts,
+        }
+    }
+
+    /// The 3° bound at the valid vertices holds for the default on the two
+    /// surfaces whose folded fans break it over all vertices, and fails for
+    /// uniform and angle weighting (the check can fail).
+    #[test]
+    fn the_bound_holds_for_max_at_valid_vertices_and_rejects_bad_weightings() {
+        let surfaces = [Surface::PROTOCOL[1], Surface::PROTOCOL[2]];
+        for surface in surfaces {
+            let max = jittered_row(surface, 64, Weighting::Max);
+            assert!(max.validity.folded > 0 && max.validity.invalid_vertices > 0);
+            assert_eq!(max.validity.non_manifold, 0);
+            // Over all vertices the folded fan breaks the bound: both are shown.
+            assert!(max.max > DEFAULT_MAX_DEG, "{} {}", surface.name(), max.max);
+            assert!(max.invalid_max >= max.valid_max);
+            assert!(bound_failures(&[max], Weighting::Max).is_empty());
+            for bad in [Weighting::Uniform, Weighting::Angle] {
+                let row = jittered_row(surface, 64, bad);
+                assert_eq!(bound_failures(&[row], bad).len(), 1, "{}", bad.name());
+            }
+        }
+    }
+
+    /// A non-manifold edge makes its vertices invalid; a clean mesh has none.
+    #[test]
+    fn validity_counts_non_manifold_edges() {
+        let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z, Vec3::NEG_Y];
+        let mesh = Mesh::new(positions, vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]]).unwrap();
+        let exact = vec![Vec3::Z; 5];
+        let (counts, invalid) = validity(&mesh, &exact, &[true; 5]);
+        assert_eq!(counts.non_manifold, 1);
+        assert!(invalid[0] && invalid[1]);
+        let clean = grid(Surface::Sphere, 8, 0.0, SEED);
+        let (counts, _) = validity(&clean.mesh, &clean.exact_normals, &clean.interior);
+        assert_eq!(
+            (counts.folded, counts.non_manifold, counts.invalid_vertices),
+            (0, 0, 0)
+        );
+    }
 }

@@ -22,13 +22,13 @@ use golden::{BlessOutcome, GoldenStore};
 use report::{CaseImages, CaseReport, Outcome};
 
 /// Every scene is rendered with each of these methods (overriding the scene's own).
-pub const METHODS: [&str; 3] = ["flat", "gouraud", "phong"];
+pub const METHODS: [&str; 4] = ["flat", "gouraud", "phong", "adaptive"];
 
 const USAGE: &str = "\
 cargo xtask render-all [--bless] [--tolerant] [--filter PATTERN] [--threads N]
 
-Renders every assets/scenes/*.toml with flat, Gouraud and Phong shading and
-compares each image with assets/golden/<scene>/<method>.png.
+Renders every assets/scenes/*.toml with flat, Gouraud, Phong and adaptive
+shading and compares each image with assets/golden/<scene>/<method>.png.
 
   --bless           write the rendered images as the new goldens (without
                     --filter, also delete goldens whose scene is gone); the
@@ -584,7 +584,7 @@ mod tests {
     fn missing_goldens_fail_and_bless_then_check_passes() {
         let f = Fixture::new(&[("alpha", "1"), ("beta", "2")]);
         let first = f.run(&options(false, Rule::Exact));
-        assert_eq!(first.cases.len(), 6);
+        assert_eq!(first.cases.len(), 2 * METHODS.len());
         assert!(
             first
                 .cases
@@ -633,7 +633,7 @@ mod tests {
                 .iter()
                 .filter(|c| c.outcome == Outcome::Fail)
                 .collect();
-            assert_eq!(failed.len(), 3, "{rule:?}");
+            assert_eq!(failed.len(), METHODS.len(), "{rule:?}");
             assert!(failed.iter().all(|c| c.scene == "beta"));
             assert_eq!(failed[0].comparison.unwrap().max_code_difference, 7);
             assert!(f.paths.output.join("beta/gouraud-flip.png").exists());
@@ -689,7 +689,7 @@ mod tests {
         let check = f.run(&options(false, Rule::Exact));
         assert!(check.cases.iter().all(|c| c.outcome == Outcome::Pass));
         assert!(check.failed());
-        assert_eq!(check.problems.len(), 3, "{:?}", check.problems);
+        assert_eq!(check.problems.len(), METHODS.len(), "{:?}", check.problems);
         let filtered = Options {
             filter: Some("alpha".into()),
             ..options(true, Rule::Exact)
@@ -698,7 +698,7 @@ mod tests {
         assert!(kept.failed() && kept.notes.is_empty());
         assert!(f.paths.goldens.path("gone", "flat").exists());
         let bless = f.run(&options(true, Rule::Exact));
-        assert_eq!(bless.notes.len(), 3);
+        assert_eq!(bless.notes.len(), METHODS.len());
         assert!(!f.paths.goldens.path("gone", "flat").exists());
         assert!(!f.run(&options(false, Rule::Exact)).failed());
     }

@@ -1,6 +1,6 @@
 //! Smooth vertex normals: [`Weighting`] and [`Mesh::vertex_normals`].
 
-use glam::{Vec3, Vec4};
+use glam::Vec3;
 
 use crate::mesh::{Mesh, face_cross, robust_normalize, triangle};
 
@@ -160,98 +160,116 @@ impl Mesh {
 
     /// Max weighting with its fold guard (see [`Weighting::Max`]).
     ///
-    /// Pass 1 sums, per vertex, the Max weights and their magnitudes in one
-    /// 16-byte vector. Where the weights cancel (|Σ w| < 0.5 Σ |w|, a fan
-    /// whose faces disagree strongly: folds) the vertex is a
-    /// suspect; only then pass 2 sums the suspects' area weights, and where
-    /// the Max normal is more than 10° from the area-weighted normal, pass 3
-    /// sums their Max weights again without the triangles folded against the
-    /// area normal.
+    /// Pass 1 sums, per vertex, the Max weights (straight into the output)
+    /// and their magnitudes (one f32 beside it). Where the weights cancel
+    /// (|Σ w| < 0.5 Σ |w|, a fan whose faces disagree strongly: folds) the
+    /// vertex is a suspect; only then pass 2 sums the suspects' area weights,
+    /// and where the Max normal is more than 10° from the area-weighted
+    /// normal, pass 3 sums their Max weights again without the triangles
+    /// folded against the area normal.
+    ///
+    /// Suspects are rare (387 of 502 681 vertices on the rough 1M-triangle
+    /// height field of the bench), so passes 2 and 3 keep their state in
+    /// short lists indexed by suspect rank, found through a bit set: the
+    /// memory touched is the output plus 4 bytes per vertex, which is what
+    /// bounds the speed on large meshes (fresh pages cost more than the
+    /// arithmetic).
     fn max_vertex_normals(&self) -> Vec<Vec3> {
-        let mut sums = vec![Vec4::ZERO; self.positions.len()];
+        let vertex_count = self.positions.len();
+        let mut normals = vec![Vec3::ZERO; vertex_count];
+        let mut magnitude = vec![0.0f32; vertex_count];
         for &t in &self.indices {
             let (a, b, c) = triangle(&self.positions, t);
-            // corner_contributions(Max), with the weight's magnitude in w.
+            // corner_contributions(Max), with the weight's magnitude beside
+            // it (same operations in the same order, so the same bits).
             let cross = face_cross(a, b, c);
             let inv_ab = (b - a).length_squared().recip();
             let inv_bc = (c - b).length_squared().recip();
             let inv_ca = (a - c).length_squared().recip();
             if cross != Vec3::ZERO && (inv_ab + inv_bc + inv_ca).is_finite() {
-                let cross = cross.extend(cross.length());
-                sums[t[0] as usize] += cross * inv_ab * inv_ca;
-                sums[t[1] as usize] += cross * inv_bc * inv_ab;
-                sums[t[2] as usize] += cross * inv_ca * inv_bc;
+                let length = cross.length();
+                let [i, j, k] = t.map(|v| v as usize);
+                normals[i] += cross * inv_ab * inv_ca;
+                magnitude[i] += length * inv_ab * inv_ca;
+                normals[j] += cross * inv_bc * inv_ab;
+                magnitude[j] += length * inv_bc * inv_ab;
+                normals[k] += cross * inv_ca * inv_bc;
+                magnitude[k] += length * inv_ca * inv_bc;
             }
         }
-        let mut normals = Vec::with_capacity(sums.len());
-        let mut suspect = vec![false; self.positions.len()];
-        let mut any_suspect = false;
-        for (v, sum) in sums.iter().enumerate() {
-            let max = sum.truncate();
-            let n = robust_normalize(max);
-            // Also catches n == 0 (the area fallback below needs the area).
-            let agrees = max.length_squared() >= CANCELLATION_SQUARED * sum.w * sum.w;
-            let cancels = !agrees;
-            suspect[v] = cancels;
-            any_suspect |= cancels;
-            normals.push(n);
+        let mut suspects: Vec<u32> = Vec::new();
+        for (v, (normal, &w)) in normals.iter_mut().zip(&magnitude).enumerate() {
+            let sum = *normal;
+            // Also catches a zero sum (the area fallback below needs the area).
+            let agrees = sum.length_squared() >= CANCELLATION_SQUARED * w * w;
+            if !agrees {
+                suspects.push(v as u32);
+            }
+            *normal = robust_normalize(sum);
         }
-        if !any_suspect {
+        drop(magnitude);
+        if suspects.is_empty() {
             return normals;
         }
-        // Pass 2: area-weighted sums of the suspects.
-        let mut area = vec![Vec3::ZERO; self.positions.len()];
+        // Pass 2: area-weighted sums of the suspects (by rank in `suspects`,
+        // which is sorted).
+        let mut is_suspect = vec![0u64; vertex_count.div_ceil(64)];
+        for &v in &suspects {
+            is_suspect[v as usize / 64] |= 1 << (v % 64);
+        }
+        let suspect_bit = |v: u32| is_suspect[v as usize / 64] & (1 << (v % 64)) != 0;
+        let rank = |v: u32| suspects.binary_search(&v).ok();
+        let mut area = vec![Vec3::ZERO; suspects.len()];
         let mut suspect_triangles = Vec::new();
         for &t in &self.indices {
-            if !(suspect[t[0] as usize] || suspect[t[1] as usize] || suspect[t[2] as usize]) {
+            if !(suspect_bit(t[0]) || suspect_bit(t[1]) || suspect_bit(t[2])) {
                 continue;
             }
             suspect_triangles.push(t);
             let (a, b, c) = triangle(&self.positions, t);
             let cross = face_cross(a, b, c);
             for &v in &t {
-                area[v as usize] += cross;
+                if let Some(r) = rank(v) {
+                    area[r] += cross;
+                }
             }
         }
+        let mut refold = vec![false; suspects.len()];
         let mut any_refold = false;
-        for v in 0..normals.len() {
-            if !suspect[v] {
-                continue;
-            }
+        for (r, &v) in suspects.iter().enumerate() {
+            let v = v as usize;
             if normals[v] == Vec3::ZERO {
-                normals[v] = robust_normalize(area[v]);
-                suspect[v] = false;
+                normals[v] = robust_normalize(area[r]);
             } else {
-                suspect[v] = max_disagrees_with_area(normals[v], area[v]);
-                any_refold |= suspect[v];
+                refold[r] = max_disagrees_with_area(normals[v], area[r]);
+                any_refold |= refold[r];
             }
         }
         if !any_refold {
             return normals;
         }
         // Pass 3: Max sums without the triangles folded against the area normal.
-        let mut unfolded = vec![Vec3::ZERO; self.positions.len()];
-        let mut any_folded = vec![false; self.positions.len()];
+        let mut unfolded = vec![Vec3::ZERO; suspects.len()];
+        let mut any_folded = vec![false; suspects.len()];
         for &t in &suspect_triangles {
             let (a, b, c) = triangle(&self.positions, t);
             let cross = face_cross(a, b, c);
             let weights = corner_contributions(Weighting::Max, a, b, c);
             for (k, &v) in t.iter().enumerate() {
-                let v = v as usize;
-                if suspect[v] {
-                    if cross.dot(area[v]) >= 0.0 {
-                        unfolded[v] += weights[k];
+                if let Some(r) = rank(v).filter(|&r| refold[r]) {
+                    if cross.dot(area[r]) >= 0.0 {
+                        unfolded[r] += weights[k];
                     } else {
-                        any_folded[v] = true;
+                        any_folded[r] = true;
                     }
                 }
             }
         }
-        for v in 0..normals.len() {
-            if suspect[v] && any_folded[v] {
-                let n = robust_normalize(unfolded[v]);
+        for (r, &v) in suspects.iter().enumerate() {
+            if refold[r] && any_folded[r] {
+                let n = robust_normalize(unfolded[r]);
                 if n != Vec3::ZERO {
-                    normals[v] = n;
+                    normals[v as usize] = n;
                 }
             }
         }

@@ -47,13 +47,23 @@ pub(crate) fn weld_ids(positions: &[Vec3], relative_tolerance: f32) -> Vec<u32> 
         return weld_exact(positions);
     }
     let limit = (1u32 << CELL_BITS) - 1;
-    let coordinate = |x: f32| (x.floor().max(0.0) as u32).min(limit);
+    // Every g below is ≥ 0 (p ≥ bounds.min) and under 2²¹ (the cell is at
+    // least diagonal / 2²⁰), so truncation is floor, exactly, without a
+    // libm call (floorf is not an SSE2 instruction).
+    let floor = |x: f32| (x as u32) as f32;
+    let coordinate = |x: f32| (x as u32).min(limit);
     let table_bits = (positions.len().max(8) as u64)
         .next_power_of_two()
         .trailing_zeros();
+    // Neighbouring cells along x get neighbouring slots (a soup or a grid
+    // visits cells in runs along a row, so the heads it reads share cache
+    // lines); y and z are scattered by odd multipliers.
+    let mask = (1u64 << table_bits) - 1;
     let slot = |x: u32, y: u32, z: u32| {
-        let key = (u64::from(x) << (2 * CELL_BITS)) | (u64::from(y) << CELL_BITS) | u64::from(z);
-        (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - table_bits)) as usize
+        let key = u64::from(x)
+            .wrapping_add(u64::from(y).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+            .wrapping_add(u64::from(z).wrapping_mul(0xC2B2_AE3D_27D4_EB4F));
+        (key & mask) as usize
     };
     const EMPTY: u32 = u32::MAX;
     // Per hash slot the most recent representative (an index into `nodes`);
@@ -73,7 +83,7 @@ pub(crate) fn weld_ids(positions: &[Vec3], relative_tolerance: f32) -> Vec<u32> 
         let p = positions[v];
         let g = (p - bounds.min) * inverse_cell;
         let base = [coordinate(g.x), coordinate(g.y), coordinate(g.z)];
-        let fraction = g - g.floor();
+        let fraction = g - Vec3::new(floor(g.x), floor(g.y), floor(g.z));
         let mut steps = [[0i32; 3]; 3];
         let mut counts = [1usize; 3];
         for axis in 0..3 {

@@ -668,3 +668,75 @@ mod on_protocol_surfaces {
         assert!(errors.iter().all(|&e| e < 5.0));
     }
 }
+
+/// `with_computed_normals` must give the same mesh, bit for bit, for any
+/// rayon thread count (its fans run sequentially today; a parallel version
+/// must keep this), and every output corner keeps its position and UV.
+#[test]
+fn computed_normals_are_identical_for_any_thread_count() {
+    use lucerna_mesh::shapes::{Surface, grid};
+    // 2 + 192·95 = 18 242 vertices welded from a 109 440-vertex soup: three
+    // chunks of fans, with creases and UV seams (the UV is the corner's
+    // triangle parity, so most shared vertices have two UVs).
+    let surface = Surface::Ellipsoid {
+        semi_axes: Vec3::new(1.0, 0.7, 0.4),
+    };
+    let shared = grid(surface, 96, 0.35, 3).mesh;
+    let positions: Vec<Vec3> = shared
+        .indices()
+        .iter()
+        .flat_map(|t| t.map(|v| shared.positions()[v as usize]))
+        .collect();
+    let uvs: Vec<Vec2> = (0..positions.len())
+        .map(|c| Vec2::new(((c / 3) % 2) as f32, 0.0))
+        .collect();
+    let count = positions.len() as u32;
+    let soup = Mesh::new(
+        positions,
+        (0..count / 3)
+            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+            .collect(),
+    )
+    .unwrap()
+    .with_uvs(uvs)
+    .unwrap();
+    for crease_angle_deg in [30.0, 180.0] {
+        let options = NormalOptions {
+            crease_angle_deg,
+            ..NormalOptions::default()
+        };
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| soup.clone().with_computed_normals(&options))
+        };
+        let one = run(1);
+        assert!(one.vertex_count() > shared.vertex_count() * 3 / 2);
+        // Stitched right: every corner has the soup's position and UV.
+        for (t, (out, input)) in one.indices().iter().zip(soup.indices()).enumerate() {
+            for k in 0..3 {
+                let (o, i) = (out[k] as usize, input[k] as usize);
+                assert_eq!(one.positions()[o], soup.positions()[i], "triangle {t}");
+                assert_eq!(
+                    one.uvs().unwrap()[o],
+                    soup.uvs().unwrap()[i],
+                    "triangle {t}"
+                );
+            }
+        }
+        let bits = |mesh: &Mesh| {
+            let n: Vec<[u32; 3]> = mesh
+                .normals()
+                .unwrap()
+                .iter()
+                .map(|n| n.to_array().map(f32::to_bits))
+                .collect();
+            (mesh.positions().to_vec(), mesh.indices().to_vec(), n)
+        };
+        for threads in [2, 3, 8] {
+            assert!(bits(&run(threads)) == bits(&one), "{threads} threads");
+        }
+    }
+}

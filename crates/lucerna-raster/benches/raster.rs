@@ -3,7 +3,7 @@
 //! threads. Deterministic scenes; see the crate README for results.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use lucerna_raster::{Buffer2d, ClipVertex, Fragment, RasterConfig, Rasterizer, Visible};
+use lucerna_raster::{Buffer2d, Fragment, RasterConfig, Rasterizer, Visible};
 
 #[path = "support/scenes.rs"]
 mod scenes;
@@ -20,14 +20,7 @@ fn bench(c: &mut Criterion) {
     ];
     let raster = Rasterizer::new(RasterConfig::default());
     for scene in &scenes {
-        let vertices: Vec<ClipVertex<()>> = scene
-            .positions
-            .iter()
-            .map(|&position| ClipVertex {
-                position,
-                varying: (),
-            })
-            .collect();
+        let vertices = scene.vertices();
         let mut depth = Buffer2d::new(WIDTH, HEIGHT, 1.0f32);
         let mut colour = Buffer2d::new(WIDTH, HEIGHT, 0u32);
         let shaded = raster.draw(

@@ -4,7 +4,7 @@
 //! with SCENE in grid_1m_2px, sphere_1m, sphere_80k, sphere_528, large_500,
 //! fullscreen_8 and MODE in depth, flat_colour, deferred.
 
-use lucerna_raster::{Buffer2d, ClipVertex, Fragment, RasterConfig, Rasterizer, Visible};
+use lucerna_raster::{Buffer2d, Fragment, RasterConfig, Rasterizer, Visible};
 
 #[path = "../benches/support/scenes.rs"]
 mod scenes;
@@ -29,14 +29,7 @@ fn main() {
         .build()
         .unwrap();
     let raster = Rasterizer::new(RasterConfig::default());
-    let vertices: Vec<ClipVertex<()>> = scene
-        .positions
-        .iter()
-        .map(|&position| ClipVertex {
-            position,
-            varying: (),
-        })
-        .collect();
+    let vertices = scene.vertices();
     let mut depth = Buffer2d::new(WIDTH, HEIGHT, 1.0f32);
     let mut colour = Buffer2d::new(WIDTH, HEIGHT, 0u32);
     let start = std::time::Instant::now();

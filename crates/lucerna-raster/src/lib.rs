@@ -135,8 +135,8 @@ pub use buffer::Buffer2d;
 pub use rasterizer::Rasterizer;
 pub use setup::{GUARD_BAND_PX, MAX_TARGET_SIZE};
 pub use types::{
-    ClipDepth, ClipVertex, CullMode, DepthTest, DrawStats, Fragment, FragmentShader, FrontFace,
-    Interpolation, ProvokingVertex, RasterConfig, Visible,
+    ClipDepth, ClipVertex, CullMode, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader,
+    FrontFace, Interpolation, ProvokingVertex, ROW_LANES, RasterConfig, Resolve, Visible,
 };
 pub use varying::Varying;
 

@@ -1,6 +1,6 @@
 //! Edge functions and the per-tile rasterization loops.
 
-use glam::Vec3;
+use glam::{BVec4A, Vec3, Vec4};
 
 use crate::setup::{
     ClipInfo, FIXED_HALF, FIXED_ONE, FLAG_FRONT, FLAG_SWAPPED, NO_CLIP, Prim, SUBPIXEL_BITS,
@@ -26,6 +26,11 @@ pub(crate) enum EdgeRule {
     /// wrapping i32: overflows once triangles exceed about 181 px.
     #[cfg(test)]
     I32FullEvaluation,
+    /// The production rule with every primitive walked sample by sample
+    /// (no 8×8 blocks, no 8-lane rows): the reference the fast paths are
+    /// compared against.
+    #[cfg(test)]
+    TopLeftPerSample,
 }
 
 /// The three edge functions of a primitive, `E_i(p) = a_i p.x + b_i p.y + c_i`
@@ -37,6 +42,10 @@ pub(crate) struct Edges {
     pub c: [i64; 3],
     /// Subtracted before the `>= 0` test: 0 on top-left edges, 1 elsewhere.
     pub bias: [i64; 3],
+    /// Whether the doubled area `E_0 + E_1 + E_2` (the same at every point)
+    /// is below 2^31: then every edge value at a covered sample (each in
+    /// `[0, area]`) fits an `i32`.
+    pub small: bool,
 }
 
 impl Edges {
@@ -49,6 +58,7 @@ impl Edges {
             b: [0; 3],
             c: [0; 3],
             bias: [0; 3],
+            small: false,
         };
         for (i, (s, t)) in [(1usize, 2usize), (2, 0), (0, 1)].into_iter().enumerate() {
             let (sx, sy) = (p.x[s] as i64, p.y[s] as i64);
@@ -66,9 +76,10 @@ impl Edges {
                 #[cfg(test)]
                 EdgeRule::Strict => 1,
                 #[cfg(test)]
-                EdgeRule::I32FullEvaluation => (!top_left) as i64,
+                EdgeRule::I32FullEvaluation | EdgeRule::TopLeftPerSample => (!top_left) as i64,
             };
         }
+        e.small = e.c[0] + e.c[1] + e.c[2] < 1 << 31;
         e
     }
 
@@ -111,20 +122,31 @@ fn depth_in_row(p: &Prim, row: f32, x: u32) -> f32 {
 /// no branch on the mode (see [`with_depth_test!`]).
 pub(crate) trait DepthFn {
     fn passes(depth: f32, stored: f32) -> bool;
+    /// [`passes`](Self::passes) on four lanes (the same IEEE comparison).
+    fn passes4(depth: Vec4, stored: Vec4) -> BVec4A;
 }
 
 macro_rules! depth_fns {
-    ($($name:ident => $op:tt),*) => {$(
+    ($($name:ident => $op:tt $cmp:ident),*) => {$(
         pub(crate) struct $name;
         impl DepthFn for $name {
             #[inline(always)]
             fn passes(depth: f32, stored: f32) -> bool {
                 depth $op stored
             }
+            #[inline(always)]
+            fn passes4(depth: Vec4, stored: Vec4) -> BVec4A {
+                depth.$cmp(stored)
+            }
         }
     )*};
 }
-depth_fns!(DepthLess => <, DepthLessEqual => <=, DepthGreater => >, DepthGreaterEqual => >=);
+depth_fns!(
+    DepthLess => < cmplt,
+    DepthLessEqual => <= cmple,
+    DepthGreater => > cmpgt,
+    DepthGreaterEqual => >= cmpge
+);
 
 /// `DepthTest::Always`.
 pub(crate) struct DepthAlways;
@@ -133,6 +155,25 @@ impl DepthFn for DepthAlways {
     fn passes(_depth: f32, _stored: f32) -> bool {
         true
     }
+    #[inline(always)]
+    fn passes4(_depth: Vec4, _stored: Vec4) -> BVec4A {
+        BVec4A::splat(true)
+    }
+}
+
+/// `popcount` of a lane mask (the baseline x86-64 target has no `popcnt`).
+#[inline(always)]
+pub(crate) fn lane_count(mask: u8) -> u32 {
+    const COUNTS: [u8; 256] = {
+        let mut t = [0u8; 256];
+        let mut i = 0;
+        while i < 256 {
+            t[i] = (i as u8).count_ones() as u8;
+            i += 1;
+        }
+        t
+    };
+    u32::from(COUNTS[mask as usize])
 }
 
 /// Runs `$body` with `$t` bound to the [`DepthFn`] type of a [`DepthTest`].
@@ -167,11 +208,94 @@ pub(crate) use with_depth_test;
 /// Side of the square blocks tested for trivial accept / reject.
 const BLOCK: u32 = 8;
 
-/// The callback of [`raster_prim`]: `(index_in_tile, x, y, depth, edges)`,
-/// `edges` the exact (unbiased) edge values at the sample, i.e. the same
-/// integers as [`Edges::at_pixel`] (so callers need not re-evaluate them).
-pub(crate) trait OnPass: FnMut(usize, u32, u32, f32, [i64; 3]) -> bool {}
-impl<F: FnMut(usize, u32, u32, f32, [i64; 3]) -> bool> OnPass for F {}
+/// What [`raster_prim`] hands its fragments to.
+///
+/// `sample(index_in_tile, x, y, depth, edges)`: one covered sample that
+/// passed the depth test, `edges` the exact (unbiased) edge values at the
+/// sample, i.e. the same integers as [`Edges::at_pixel`] (so callers need not
+/// re-evaluate them); returns whether the fragment was kept (its depth is
+/// then written).
+///
+/// `row(...)`: up to 8 such samples of one aligned 8-pixel row segment at
+/// once (`mask` bit `k` = pixel `x + k`); returns the mask of kept lanes.
+/// The default calls `sample` per lane in lane order.
+pub(crate) trait Visit {
+    fn sample(&mut self, idx: usize, x: u32, y: u32, z: f32, edges: [i64; 3]) -> bool;
+
+    #[inline(always)]
+    fn row(&mut self, r: &RowSamples) -> u8 {
+        let mut kept = 0u8;
+        for k in 0..8 {
+            if r.mask & (1 << k) != 0
+                && self.sample(r.idx + k, r.x + k as u32, r.y, r.z[k], r.edges(k))
+            {
+                kept |= 1 << k;
+            }
+        }
+        kept
+    }
+}
+
+impl<F: FnMut(usize, u32, u32, f32, [i64; 3]) -> bool> Visit for F {
+    #[inline(always)]
+    fn sample(&mut self, idx: usize, x: u32, y: u32, z: f32, edges: [i64; 3]) -> bool {
+        self(idx, x, y, z, edges)
+    }
+}
+
+/// One aligned row segment of 8 samples handed to [`Visit::row`].
+pub(crate) struct RowSamples {
+    /// Tile index of lane 0.
+    pub idx: usize,
+    /// Pixel of lane 0.
+    pub x: u32,
+    pub y: u32,
+    /// Lanes that are covered, inside the target and past the depth test.
+    pub mask: u8,
+    /// Depth of every lane.
+    pub z: [f32; 8],
+    /// Exact (unbiased) edge values at lane 0, and their step per lane.
+    pub edges0: [i64; 3],
+    pub lane_step: [i64; 3],
+}
+
+impl RowSamples {
+    /// The exact edge values at lane `k`.
+    #[inline(always)]
+    pub fn edges(&self, k: usize) -> [i64; 3] {
+        [0, 1, 2].map(|i| self.edges0[i] + self.lane_step[i] * k as i64)
+    }
+
+    /// The edge values of every lane as `f32`, `[edge][lane]`: exactly
+    /// `E as f32` at every lane in `mask` (other lanes: unspecified).
+    /// `small` ([`Edges::small`]): covered lanes' values fit an `i32`, so
+    /// the lanes are stepped in wrapping `i32` (exact where it matters) and
+    /// converted four at a time; otherwise one `i64` at a time.
+    #[inline(always)]
+    pub fn edge_lanes_f32(&self, small: bool) -> [[f32; 8]; 3] {
+        let mut out = [[0.0f32; 8]; 3];
+        if small {
+            for i in 0..3 {
+                let e0 = self.edges0[i] as i32;
+                let step = self.lane_step[i] as i32;
+                let mut lanes = [0i32; 8];
+                for (k, v) in lanes.iter_mut().enumerate() {
+                    *v = e0.wrapping_add(step.wrapping_mul(k as i32));
+                }
+                for k in 0..8 {
+                    out[i][k] = lanes[k] as f32;
+                }
+            }
+        } else {
+            for i in 0..3 {
+                for k in 0..8 {
+                    out[i][k] = (self.edges0[i] + self.lane_step[i] * k as i64) as f32;
+                }
+            }
+        }
+        out
+    }
+}
 
 /// Rasterizes one primitive into one tile: every covered sample whose depth
 /// passes `test` against `depth` calls `on_pass(index_in_tile, x, y, depth, edges)`;
@@ -182,7 +306,7 @@ impl<F: FnMut(usize, u32, u32, f32, [i64; 3]) -> bool> OnPass for F {}
 /// fully inside (edge functions are affine, so their extremes over a block
 /// are at its corners). Both paths evaluate the same exact integers.
 #[inline(always)]
-pub(crate) fn raster_prim<T: DepthFn, F: OnPass>(
+pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
     p: &Prim,
     e: &Edges,
     rect: &TileRect,
@@ -207,7 +331,6 @@ pub(crate) fn raster_prim<T: DepthFn, F: OnPass>(
         raster_prim_i32::<T, F>(p, rect, [x0, y0, x1, y1], e, depth, depth_write, on_pass);
         return;
     }
-    let _ = rule;
     macro_rules! visit {
         () => {
             |x: u32, y: u32, row_depth: f32, row: usize, edges: [i64; 3]| {
@@ -226,16 +349,35 @@ pub(crate) fn raster_prim<T: DepthFn, F: OnPass>(
             }
         };
     }
-    if (x1 - x0 + 1) * (y1 - y0 + 1) <= BLOCK * BLOCK {
+    #[cfg(test)]
+    let rule_per_sample = rule == EdgeRule::TopLeftPerSample;
+    #[cfg(not(test))]
+    let rule_per_sample = {
+        let _ = rule;
+        false
+    };
+    if rule_per_sample || (x1 - x0 + 1) * (y1 - y0 + 1) <= BLOCK * BLOCK {
         partial(e, [x0, y0, x1, y1], p, rect, &mut visit!());
         return;
+    }
+    // Blocks are aligned to the 8×8 grid of the tile (so every block is a
+    // full 8 lanes wide, handed over as rows); lanes outside the bounding
+    // box are rejected by the exact edge tests (a sample outside the box is
+    // outside the triangle), lanes beyond the target's right edge by
+    // `inside`.
+    let lane_step = e.a.map(|a| a << SUBPIXEL_BITS);
+    let mut lane_offsets = [[0i64; 8]; 3];
+    for i in 0..3 {
+        for k in 0..8 {
+            lane_offsets[i][k] = lane_step[i] * k as i64;
+        }
     }
     let mut by = y0;
     while by <= y1 {
         let bye = (by - by % BLOCK + BLOCK - 1).min(y1);
-        let mut bx = x0;
+        let mut bx = x0 - x0 % BLOCK;
         while bx <= x1 {
-            let bxe = (bx - bx % BLOCK + BLOCK - 1).min(x1);
+            let bxe = bx + BLOCK - 1;
             let corners = [
                 e.at_pixel(bx, by),
                 e.at_pixel(bxe, by),
@@ -258,69 +400,55 @@ pub(crate) fn raster_prim<T: DepthFn, F: OnPass>(
                 reject |= hi < 0;
                 accept &= lo >= 0;
             }
-            if !reject && bxe - bx + 1 == BLOCK && bx % BLOCK == 0 {
-                // Whole aligned rows of 8 lanes: coverage, depth and test as
-                // arrays (exact integers; depth by the formula of
-                // `depth_in_row`, so the same bits as the scalar paths).
-                let lane_step: [[i64; 8]; 3] = std::array::from_fn(|i| {
-                    std::array::from_fn(|k| (e.a[i] << SUBPIXEL_BITS) * k as i64)
-                });
-                let mut start = e.at_pixel(bx, by);
+            if !reject {
+                let inside: u8 = if bx + BLOCK <= rect.x1 {
+                    0xff
+                } else {
+                    ((1u32 << (rect.x1 - bx)) - 1) as u8
+                };
+                // Coverage, depth and test as arrays of 8 lanes (exact
+                // integers; depth by the formula of `depth_in_row`, so the
+                // same bits as the scalar paths).
+                let mut start = corners[0];
                 for i in 0..3 {
                     start[i] -= e.bias[i];
                 }
                 for y in by..=bye {
-                    let covered: [bool; 8] = if accept {
-                        [true; 8]
+                    let covered: u8 = if accept {
+                        inside
                     } else {
-                        std::array::from_fn(|k| {
-                            ((start[0] + lane_step[0][k])
-                                | (start[1] + lane_step[1][k])
-                                | (start[2] + lane_step[2][k]))
-                                >= 0
-                        })
+                        let mut m = 0u8;
+                        for k in 0..8 {
+                            let v = (start[0] + lane_offsets[0][k])
+                                | (start[1] + lane_offsets[1][k])
+                                | (start[2] + lane_offsets[2][k]);
+                            m |= u8::from(v >= 0) << k;
+                        }
+                        m & inside
                     };
-                    let row =
-                        ((y - rect.y0) * TILE_W + (bx - rect.x0)) as usize & (TILE_PIXELS - 1) & !7;
-                    row8::<T, F>(
-                        p,
-                        covered,
-                        bx,
-                        y,
-                        row,
-                        depth,
-                        depth_write,
-                        &mut on_pass,
-                        [0, 1, 2].map(|i| start[i] + e.bias[i]),
-                        e.a.map(|a| a << SUBPIXEL_BITS),
-                    );
+                    if covered != 0 {
+                        let row = ((y - rect.y0) * TILE_W + (bx - rect.x0)) as usize
+                            & (TILE_PIXELS - 1)
+                            & !7;
+                        row8::<T, F>(
+                            p,
+                            covered,
+                            bx,
+                            y,
+                            row,
+                            depth,
+                            depth_write,
+                            &mut on_pass,
+                            [0, 1, 2].map(|i| start[i] + e.bias[i]),
+                            lane_step,
+                        );
+                    }
                     for i in 0..3 {
                         start[i] += e.b[i] << SUBPIXEL_BITS;
                     }
                 }
-            } else if accept {
-                let mut visit = visit!();
-                let step = e.a.map(|a| a << SUBPIXEL_BITS);
-                let step_y = e.b.map(|b| b << SUBPIXEL_BITS);
-                let mut start = e.at_pixel(bx, by);
-                for y in by..=bye {
-                    let row_depth = depth_at_row(p, y);
-                    let row = ((y - rect.y0) * TILE_W) as usize;
-                    let mut ev = start;
-                    for x in bx..=bxe {
-                        visit(x, y, row_depth, row, ev);
-                        for i in 0..3 {
-                            ev[i] += step[i];
-                        }
-                    }
-                    for i in 0..3 {
-                        start[i] += step_y[i];
-                    }
-                }
-            } else if !reject {
-                partial(e, [bx, by, bxe, bye], p, rect, &mut visit!());
             }
-            bx = bxe + 1;
+            bx += BLOCK;
         }
         by = bye + 1;
     }
@@ -328,9 +456,9 @@ pub(crate) fn raster_prim<T: DepthFn, F: OnPass>(
 
 /// Eight aligned samples of one row (`row` = tile index of the first).
 #[inline(always)]
-fn row8<T: DepthFn, F: OnPass>(
+fn row8<T: DepthFn, F: Visit>(
     p: &Prim,
-    covered: [bool; 8],
+    covered: u8,
     x: u32,
     y: u32,
     row: usize,
@@ -342,30 +470,39 @@ fn row8<T: DepthFn, F: OnPass>(
 ) {
     let row_depth = depth_at_row(p, y);
     let px0 = ((x as i32) << SUBPIXEL_BITS) + FIXED_HALF - p.x[0];
-    let z: [f32; 8] = std::array::from_fn(|k| {
-        (row_depth + p.dzdx * ((px0 + k as i32 * FIXED_ONE) as f32 * (1.0 / 256.0))).clamp(0.0, 1.0)
-    });
+    let mut z = [0.0f32; 8];
+    for (k, z) in z.iter_mut().enumerate() {
+        *z = (row_depth + p.dzdx * ((px0 + k as i32 * FIXED_ONE) as f32 * (1.0 / 256.0)))
+            .clamp(0.0, 1.0);
+    }
     let stored: &mut [f32; 8] = (&mut depth[row..row + 8]).try_into().expect("8 lanes");
-    let pass: [bool; 8] = std::array::from_fn(|k| covered[k] & T::passes(z[k], stored[k]));
-    for k in 0..8 {
-        if pass[k]
-            && on_pass(
-                row + k,
-                x + k as u32,
-                y,
-                z[k],
-                [0, 1, 2].map(|i| edges0[i] + lane_step[i] * k as i64),
-            )
-            && depth_write
-        {
-            stored[k] = z[k];
+    let lo = T::passes4(Vec4::from_slice(&z[..4]), Vec4::from_slice(&stored[..4])).bitmask();
+    let hi = T::passes4(Vec4::from_slice(&z[4..]), Vec4::from_slice(&stored[4..])).bitmask();
+    let mask = (lo | hi << 4) as u8 & covered;
+    if mask == 0 {
+        return;
+    }
+    let kept = on_pass.row(&RowSamples {
+        idx: row,
+        x,
+        y,
+        mask,
+        z,
+        edges0,
+        lane_step,
+    });
+    if depth_write {
+        for k in 0..8 {
+            if kept & (1 << k) != 0 {
+                stored[k] = z[k];
+            }
         }
     }
 }
 
 /// Depth test and fragment hand-off of one covered sample.
 #[inline(always)]
-fn visit_sample<T: DepthFn, F: OnPass>(
+fn visit_sample<T: DepthFn, F: Visit>(
     p: &Prim,
     rect: &TileRect,
     depth: &mut [f32],
@@ -379,7 +516,7 @@ fn visit_sample<T: DepthFn, F: OnPass>(
 ) {
     let z = depth_in_row(p, row_depth, x);
     let idx = (row + (x - rect.x0) as usize) & (TILE_PIXELS - 1);
-    if T::passes(z, depth[idx]) && on_pass(idx, x, y, z, edges) && depth_write {
+    if T::passes(z, depth[idx]) && on_pass.sample(idx, x, y, z, edges) && depth_write {
         depth[idx] = z;
     }
 }
@@ -421,7 +558,7 @@ fn partial(
 /// The broken i32 evaluator (test builds only): each sample's edge function
 /// evaluated in full, relative to the edge's first vertex, in wrapping i32.
 #[cfg(test)]
-fn raster_prim_i32<T: DepthFn, F: OnPass>(
+fn raster_prim_i32<T: DepthFn, F: Visit>(
     p: &Prim,
     rect: &TileRect,
     [x0, y0, x1, y1]: [u32; 4],
@@ -447,7 +584,7 @@ fn raster_prim_i32<T: DepthFn, F: OnPass>(
                 let z = depth_in_row(p, depth_at_row(p, y), x);
                 let idx = ((y - rect.y0) * TILE_W + (x - rect.x0)) as usize;
                 if T::passes(z, depth[idx])
-                    && on_pass(idx, x, y, z, e.at_pixel(x, y))
+                    && on_pass.sample(idx, x, y, z, e.at_pixel(x, y))
                     && depth_write
                 {
                     depth[idx] = z;
@@ -522,6 +659,46 @@ impl Weights {
             BaryMap::Identity => l,
             BaryMap::Swapped => [l[0], l[2], l[1]],
             BaryMap::Clipped(b) => (b[0] * l[0] + b[1] * l[1] + b[2] * l[2]).to_array(),
+        }
+    }
+}
+
+impl Weights {
+    /// [`barycentric`](Self::barycentric) for 8 lanes at once (`e[i][k]`:
+    /// edge `i` at lane `k`), the same operations per lane, so the same bits.
+    #[inline(always)]
+    /// `e[i][k]`: edge `i` at lane `k`, already converted to `f32`.
+    pub fn barycentric8(
+        &self,
+        mut l: [[f32; 8]; 3],
+        interpolation: Interpolation,
+    ) -> [[f32; 8]; 3] {
+        if interpolation == Interpolation::Perspective {
+            for i in 0..3 {
+                for v in &mut l[i] {
+                    *v *= self.inv_w[i];
+                }
+            }
+        }
+        for k in 0..8 {
+            let inv_sum = 1.0 / (l[0][k] + l[1][k] + l[2][k]);
+            for lane in &mut l {
+                lane[k] *= inv_sum;
+            }
+        }
+        match self.map {
+            BaryMap::Identity => l,
+            BaryMap::Swapped => [l[0], l[2], l[1]],
+            BaryMap::Clipped(b) => {
+                let mut out = [[0.0f32; 8]; 3];
+                for k in 0..8 {
+                    let v = b[0] * l[0][k] + b[1] * l[1][k] + b[2] * l[2][k];
+                    out[0][k] = v.x;
+                    out[1][k] = v.y;
+                    out[2][k] = v.z;
+                }
+                out
+            }
         }
     }
 }

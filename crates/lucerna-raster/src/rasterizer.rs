@@ -7,15 +7,16 @@ use rayon::prelude::*;
 
 use crate::buffer::Buffer2d;
 use crate::raster::{
-    EdgeRule, Edges, TILE_PIXELS, TileRect, Weights, front_facing, raster_prim, with_depth_test,
+    EdgeRule, Edges, RowSamples, TILE_PIXELS, TileRect, Visit, Weights, front_facing, lane_count,
+    raster_prim, with_depth_test,
 };
 use crate::setup::{
-    CHUNK, Chunk, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport, build_chunk,
-    project_vertex,
+    CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
+    build_chunk, project_vertex,
 };
 use crate::types::{
-    ClipVertex, DepthTest, DrawStats, Fragment, FragmentShader, Interpolation, ProvokingVertex,
-    RasterConfig, Visible,
+    ClipVertex, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader, Interpolation,
+    ProvokingVertex, RasterConfig, Resolve, Visible,
 };
 use crate::varying::Varying;
 
@@ -137,6 +138,111 @@ fn store_tile<P: Copy>(rows: &mut [&mut [P]], tile: &[P]) {
     }
 }
 
+/// The fragment stage of one primitive in one tile: per-sample fragments
+/// to [`FragmentShader::shade`], aligned 8-lane rows to
+/// [`FragmentShader::shade_row`].
+struct ShadeVisitor<'a, 'b, V, P, S> {
+    prim: &'a Prim,
+    edges: &'a Edges,
+    interpolation: Interpolation,
+    interpolate: bool,
+    values: [V; 3],
+    /// Computed on the first fragment (most tiny primitives of a dense mesh
+    /// produce none in a given tile, and need no divisions).
+    weights: Option<Weights>,
+    clips: &'a [ClipInfo],
+    original_w: [f32; 3],
+    flat: V,
+    front: bool,
+    shader: &'a S,
+    colour: &'a mut [&'b mut [P]],
+    count: &'a mut u64,
+}
+
+impl<V, P, S> ShadeVisitor<'_, '_, V, P, S> {
+    #[inline(always)]
+    fn weights(&mut self) -> Weights {
+        let (p, clips, w) = (self.prim, self.clips, self.original_w);
+        *self
+            .weights
+            .get_or_insert_with(|| Weights::new(p, clips, w))
+    }
+}
+
+impl<V: Varying, P: Copy, S: FragmentShader<V, P>> Visit for &mut ShadeVisitor<'_, '_, V, P, S> {
+    #[inline(always)]
+    fn sample(&mut self, idx: usize, x: u32, y: u32, z: f32, edges: [i64; 3]) -> bool {
+        // Every stepping path must hand over exactly the values a full
+        // evaluation gives (checked across the whole test suite, which runs
+        // with debug assertions).
+        debug_assert_eq!(edges, self.edges.at_pixel(x, y));
+        *self.count += 1;
+        let varying = if self.interpolate {
+            V::weighted_sum(
+                self.values,
+                self.weights().barycentric(&edges, self.interpolation),
+            )
+        } else {
+            self.flat
+        };
+        let fragment = Fragment {
+            x,
+            y,
+            depth: z,
+            varying,
+            triangle: self.prim.triangle,
+            front_facing: self.front,
+        };
+        match self.shader.shade(&fragment) {
+            Some(c) => {
+                self.colour[idx / TILE_W as usize][idx % TILE_W as usize] = c;
+                true
+            }
+            None => false,
+        }
+    }
+
+    #[inline(always)]
+    fn row(&mut self, r: &RowSamples) -> u8 {
+        debug_assert_eq!(r.edges(0), self.edges.at_pixel(r.x, r.y));
+        *self.count += u64::from(lane_count(r.mask));
+        let row = if self.interpolate {
+            let lanes = r.edge_lanes_f32(self.edges.small);
+            // The i32 lane stepping must convert exactly the i64 values at
+            // every fragment lane (checked by the whole suite, debug builds).
+            #[cfg(debug_assertions)]
+            for k in (0..8).filter(|k| r.mask & (1 << k) != 0) {
+                let exact = r.edges(k);
+                for i in 0..3 {
+                    debug_assert_eq!(lanes[i][k], exact[i] as f32);
+                }
+            }
+            FragmentRow::interpolated(
+                r.x,
+                r.y,
+                r.mask,
+                r.z,
+                self.prim.triangle,
+                self.front,
+                self.values,
+                self.weights().barycentric8(lanes, self.interpolation),
+            )
+        } else {
+            FragmentRow::constant(
+                r.x,
+                r.y,
+                r.mask,
+                r.z,
+                self.prim.triangle,
+                self.front,
+                self.flat,
+            )
+        };
+        let out = &mut self.colour[r.idx / TILE_W as usize][r.idx % TILE_W as usize..];
+        self.shader.shade_row(&row, out)
+    }
+}
+
 impl Rasterizer {
     /// A rasterizer with the given fixed-function state.
     pub fn new(config: RasterConfig) -> Rasterizer {
@@ -211,11 +317,26 @@ impl Rasterizer {
         }
     }
 
-    fn empty_stats(triangles: &[[u32; 3]]) -> DrawStats {
-        DrawStats {
+    /// The prologue of every draw call: the viewport of a `width` × `height`
+    /// target (`None` = an unusable target: nothing is drawn and every
+    /// triangle counts as culled, returned as `Err`), then [`build`](Self::build).
+    fn prepare(
+        &self,
+        size: Option<(u32, u32)>,
+        vertex_count: usize,
+        triangles: &[[u32; 3]],
+        position: impl Fn(u32) -> Vec4 + Sync,
+    ) -> Result<(Viewport, Built<'_>, DrawStats), DrawStats> {
+        let mut stats = DrawStats {
             triangles_submitted: triangles.len() as u64,
             ..DrawStats::default()
-        }
+        };
+        let Some(vp) = size.and_then(|(w, h)| Viewport::new(w, h)) else {
+            stats.triangles_culled = stats.triangles_submitted;
+            return Err(stats);
+        };
+        let built = self.build(vp, vertex_count, triangles, position, &mut stats);
+        Ok((vp, built, stats))
     }
 
     /// Draws one whole frame in one call: every tile's colour is cleared to
@@ -235,18 +356,15 @@ impl Rasterizer {
         clear: P,
         target: &mut Buffer2d<P>,
     ) -> DrawStats {
-        let mut stats = Self::empty_stats(triangles);
-        let Some(vp) = Viewport::new(target.width(), target.height()) else {
-            stats.triangles_culled = stats.triangles_submitted;
-            return stats;
-        };
-        let built = self.build(
-            vp,
+        let (vp, built, mut stats) = match self.prepare(
+            Some((target.width(), target.height())),
             vertices.len(),
             triangles,
             |i| vertices[i as usize].position,
-            &mut stats,
-        );
+        ) {
+            Ok(prepared) => prepared,
+            Err(stats) => return stats,
+        };
         let clear_depth = self.config.clear_depth;
         stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
             .into_par_iter()
@@ -291,21 +409,16 @@ impl Rasterizer {
         target: &mut Buffer2d<P>,
         depth: &mut Buffer2d<f32>,
     ) -> DrawStats {
-        let mut stats = Self::empty_stats(triangles);
-        let vp = Viewport::new(target.width(), target.height());
-        let Some(vp) =
-            vp.filter(|_| depth.width() == target.width() && depth.height() == target.height())
-        else {
-            stats.triangles_culled = stats.triangles_submitted;
-            return stats;
-        };
-        let built = self.build(
-            vp,
+        let same_size = depth.width() == target.width() && depth.height() == target.height();
+        let (vp, built, mut stats) = match self.prepare(
+            same_size.then_some((target.width(), target.height())),
             vertices.len(),
             triangles,
             |i| vertices[i as usize].position,
-            &mut stats,
-        );
+        ) {
+            Ok(prepared) => prepared,
+            Err(stats) => return stats,
+        };
         if target.as_slice().is_empty() {
             return stats;
         }
@@ -346,18 +459,15 @@ impl Rasterizer {
         triangles: &[[u32; 3]],
         depth: &mut Buffer2d<f32>,
     ) -> DrawStats {
-        let mut stats = Self::empty_stats(triangles);
-        let Some(vp) = Viewport::new(depth.width(), depth.height()) else {
-            stats.triangles_culled = stats.triangles_submitted;
-            return stats;
-        };
-        let built = self.build(
-            vp,
+        let (vp, built, stats) = match self.prepare(
+            Some((depth.width(), depth.height())),
             positions.len(),
             triangles,
             |i| positions[i as usize],
-            &mut stats,
-        );
+        ) {
+            Ok(prepared) => prepared,
+            Err(stats) => return stats,
+        };
         let clear_depth = self.config.clear_depth;
         let cfg = self.config;
         split_tiles(depth.as_mut_slice(), &vp)
@@ -400,28 +510,46 @@ impl Rasterizer {
         let cfg = &self.config;
         let rect = tile_rect(vp, t);
         let mut count = 0u64;
+        let interpolate = size_of::<V>() != 0 && cfg.interpolation != Interpolation::Flat;
         for_each_prim(chunks, t, |_, chunk, _, p| {
-            let interpolate = size_of::<V>() != 0 && cfg.interpolation != Interpolation::Flat;
             // Setup only emits triangles whose indices are in range. Nothing
             // is fetched for a zero-sized varying (flat shading's `()`), and
-            // the interpolation weights only when they are used.
-            let (values, weights) = if size_of::<V>() == 0 {
-                ([vertices[0].varying; 3], Weights::UNUSED)
+            // the interpolation weights only at the first fragment that uses them.
+            let (values, original_w) = if size_of::<V>() == 0 {
+                ([vertices[0].varying; 3], [1.0; 3])
             } else {
-                let vs = triangles[p.triangle as usize].map(|i| vertices[i as usize]);
-                let weights = if interpolate {
-                    Weights::new(p, &chunk.clips, vs.map(|v| v.position.w))
-                } else {
-                    Weights::UNUSED
-                };
-                (vs.map(|v| v.varying), weights)
+                // Explicit indexing: `array::map` closures do not always inline.
+                let [a, b, c] = triangles[p.triangle as usize];
+                let (a, b, c) = (
+                    &vertices[a as usize],
+                    &vertices[b as usize],
+                    &vertices[c as usize],
+                );
+                (
+                    [a.varying, b.varying, c.varying],
+                    [a.position.w, b.position.w, c.position.w],
+                )
             };
             let flat = match cfg.provoking_vertex {
                 ProvokingVertex::First => values[0],
                 ProvokingVertex::Last => values[2],
             };
-            let front = front_facing(p);
             let e = Edges::new(p, self.rule);
+            let mut visit = ShadeVisitor {
+                prim: p,
+                edges: &e,
+                interpolation: cfg.interpolation,
+                interpolate,
+                values,
+                weights: (!interpolate).then_some(Weights::UNUSED),
+                clips: &chunk.clips,
+                original_w,
+                flat,
+                front: front_facing(p),
+                shader,
+                colour,
+                count: &mut count,
+            };
             with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(
                 p,
                 &e,
@@ -429,35 +557,8 @@ impl Rasterizer {
                 vp,
                 self.rule,
                 depth,
-                                cfg.depth_write,
-                #[inline(always)]
-                |idx, x, y, z, edges| {
-                    // Every stepping path must hand over exactly the values a
-                    // full evaluation gives (checked across the whole test
-                    // suite, which runs with debug assertions).
-                    debug_assert_eq!(edges, e.at_pixel(x, y));
-                    count += 1;
-                    let varying = if interpolate {
-                        V::weighted_sum(values, weights.barycentric(&edges, cfg.interpolation))
-                    } else {
-                        flat
-                    };
-                    let fragment = Fragment {
-                        x,
-                        y,
-                        depth: z,
-                        varying,
-                        triangle: p.triangle,
-                        front_facing: front,
-                    };
-                    match shader.shade(&fragment) {
-                        Some(c) => {
-                            colour[idx / TILE_W as usize][idx % TILE_W as usize] = c;
-                            true
-                        }
-                        None => false,
-                    }
-                },
+                cfg.depth_write,
+                &mut visit,
             ));
         });
         count
@@ -476,18 +577,32 @@ impl Rasterizer {
         background: P,
         target: &mut Buffer2d<P>,
     ) -> DrawStats {
-        let mut stats = Self::empty_stats(triangles);
-        let Some(vp) = Viewport::new(target.width(), target.height()) else {
-            stats.triangles_culled = stats.triangles_submitted;
-            return stats;
-        };
-        let built = self.build(
-            vp,
+        self.draw_deferred_x4(positions, triangles, resolve, background, target)
+    }
+
+    /// [`draw_deferred`](Self::draw_deferred) with a [`Resolve`] stage that
+    /// may resolve four pixels at once ([`Resolve::resolve_x4`]): each tile
+    /// row is handed over in aligned groups of four pixels (groups with no
+    /// covered pixel are skipped), so a resolve that shades four lanes per
+    /// call (e.g. `lucerna_reflection::shade_x4`) can. Every covered pixel is
+    /// still resolved exactly once, with the same [`Visible`].
+    pub fn draw_deferred_x4<P: Copy + Send + Sync, R: Resolve<P>>(
+        &self,
+        positions: &[Vec4],
+        triangles: &[[u32; 3]],
+        resolve: &R,
+        background: P,
+        target: &mut Buffer2d<P>,
+    ) -> DrawStats {
+        let (vp, built, mut stats) = match self.prepare(
+            Some((target.width(), target.height())),
             positions.len(),
             triangles,
             |i| positions[i as usize],
-            &mut stats,
-        );
+        ) {
+            Ok(prepared) => prepared,
+            Err(stats) => return stats,
+        };
         let cfg = self.config;
         stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
             .into_par_iter()
@@ -522,7 +637,7 @@ impl Rasterizer {
                             &vp,
                             self.rule,
                             depth,
-                                                        cfg.depth_write,
+                            cfg.depth_write,
                             |idx, _, _, _, _| {
                                 winner[idx] = id;
                                 used = true;
@@ -571,8 +686,8 @@ impl Rasterizer {
     }
 }
 
-/// The resolve half of a deferred tile; returns the number of resolve calls.
-fn resolve_tile<P: Copy, R: Fn(u32, u32, &Visible) -> P>(
+/// The resolve half of a deferred tile; returns the number of resolved pixels.
+fn resolve_tile<P: Copy, R: Resolve<P>>(
     chunks: &[Chunk],
     refs: &[(u32, u32)],
     winner: &[u32],
@@ -594,46 +709,56 @@ fn resolve_tile<P: Copy, R: Fn(u32, u32, &Visible) -> P>(
     for (r, row) in rows.iter_mut().enumerate() {
         let y = rect.y0 + r as u32;
         next_x = u32::MAX;
-        for (c, out) in row.iter_mut().enumerate() {
-            let w = winner[r * TILE_W as usize + c];
-            if w == NO_WINNER {
-                *out = background;
-                continue;
+        let winners = &winner[r * TILE_W as usize..r * TILE_W as usize + row.len()];
+        for (g, (out, ws)) in row.chunks_mut(4).zip(winners.chunks(4)).enumerate() {
+            let x0 = rect.x0 + 4 * g as u32;
+            let mut lanes: [Option<Visible>; 4] = [None; 4];
+            for (k, &w) in ws.iter().enumerate() {
+                if w == NO_WINNER {
+                    out[k] = background;
+                    continue;
+                }
+                if w != last || cached.is_none() {
+                    next_x = u32::MAX;
+                    let (ci, pi) = refs[w as usize];
+                    let chunk = &chunks[ci as usize];
+                    let p = &chunk.prims[pi as usize];
+                    let [a, b, c] = triangles[p.triangle as usize];
+                    let ws = [
+                        positions[a as usize].w,
+                        positions[b as usize].w,
+                        positions[c as usize].w,
+                    ];
+                    cached = Some((
+                        p,
+                        Edges::new(p, EdgeRule::TopLeft),
+                        Weights::new(p, &chunk.clips, ws),
+                    ));
+                    last = w;
+                }
+                let Some((p, edges, weights)) = &cached else {
+                    continue;
+                };
+                let x = x0 + k as u32;
+                let e = if x == next_x {
+                    stepped
+                } else {
+                    edges.at_pixel(x, y)
+                };
+                stepped = [0, 1, 2].map(|i| e[i] + (edges.a[i] << crate::setup::SUBPIXEL_BITS));
+                next_x = x + 1;
+                let b = weights.barycentric(&e, Interpolation::Perspective);
+                lanes[k] = Some(Visible {
+                    triangle: p.triangle,
+                    barycentric: Vec3::from_array(b),
+                    depth: crate::raster::depth_at(p, x, y),
+                    front_facing: front_facing(p),
+                });
+                count += 1;
             }
-            if w != last || cached.is_none() {
-                next_x = u32::MAX;
-                let (ci, pi) = refs[w as usize];
-                let chunk = &chunks[ci as usize];
-                let p = &chunk.prims[pi as usize];
-                let tri = triangles[p.triangle as usize];
-                let ws = tri.map(|i| positions[i as usize].w);
-                cached = Some((
-                    p,
-                    Edges::new(p, EdgeRule::TopLeft),
-                    Weights::new(p, &chunk.clips, ws),
-                ));
-                last = w;
+            if lanes.iter().any(Option::is_some) {
+                resolve.resolve_x4(x0, y, &lanes, out);
             }
-            let Some((p, edges, weights)) = &cached else {
-                continue;
-            };
-            let x = rect.x0 + c as u32;
-            let e = if x == next_x {
-                stepped
-            } else {
-                edges.at_pixel(x, y)
-            };
-            stepped = [0, 1, 2].map(|i| e[i] + (edges.a[i] << crate::setup::SUBPIXEL_BITS));
-            next_x = x + 1;
-            let b = weights.barycentric(&e, Interpolation::Perspective);
-            let visible = Visible {
-                triangle: p.triangle,
-                barycentric: Vec3::from_array(b),
-                depth: crate::raster::depth_at(p, x, y),
-                front_facing: front_facing(p),
-            };
-            *out = resolve(x, y, &visible);
-            count += 1;
         }
     }
     count

@@ -2,6 +2,8 @@
 
 use glam::{Vec3, Vec4};
 
+use crate::varying::Varying;
+
 /// One vertex in homogeneous clip space with its attributes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ClipVertex<V> {
@@ -153,11 +155,162 @@ pub struct Fragment<V> {
     pub front_facing: bool,
 }
 
+/// Lanes of a [`FragmentRow`].
+pub const ROW_LANES: usize = 8;
+
+/// How the lanes of a [`FragmentRow`] get their varyings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum RowVarying<V> {
+    /// `weighted_sum(values, [w0[k], w1[k], w2[k]])` per lane.
+    Interpolated {
+        values: [V; 3],
+        weights: [[f32; ROW_LANES]; 3],
+    },
+    /// One value for every lane ([`Interpolation::Flat`], or a zero-sized
+    /// varying).
+    Constant(V),
+}
+
+/// Up to [`ROW_LANES`] horizontally adjacent fragments of one primitive in
+/// one pixel row: lane `k` is pixel `(x + k, y)`. Only the lanes set in
+/// [`mask`](Self::mask) are fragments (covered, inside the target, and past
+/// the depth test); the other lanes' values are unspecified (but finite or
+/// not, never read by the default [`FragmentShader::shade_row`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FragmentRow<V> {
+    /// Column of lane 0 (a multiple of 8).
+    pub x: u32,
+    /// Pixel row from the top.
+    pub y: u32,
+    /// Bit `k` set: lane `k` is a fragment.
+    pub mask: u8,
+    /// Window depth of every lane (the same bits a [`Fragment`] gets).
+    pub depth: [f32; ROW_LANES],
+    /// Index of the triangle in the submitted triangle list.
+    pub triangle: u32,
+    /// Whether the triangle faces the viewer.
+    pub front_facing: bool,
+    varying: RowVarying<V>,
+}
+
+impl<V: Varying> FragmentRow<V> {
+    /// A row whose lanes interpolate `values` with per-lane `weights`
+    /// (`weights[i][k]` is lane `k`'s weight of `values[i]`).
+    pub(crate) fn interpolated(
+        x: u32,
+        y: u32,
+        mask: u8,
+        depth: [f32; ROW_LANES],
+        triangle: u32,
+        front_facing: bool,
+        values: [V; 3],
+        weights: [[f32; ROW_LANES]; 3],
+    ) -> FragmentRow<V> {
+        FragmentRow {
+            x,
+            y,
+            mask,
+            depth,
+            triangle,
+            front_facing,
+            varying: RowVarying::Interpolated { values, weights },
+        }
+    }
+
+    /// A row whose lanes all carry `value`.
+    pub(crate) fn constant(
+        x: u32,
+        y: u32,
+        mask: u8,
+        depth: [f32; ROW_LANES],
+        triangle: u32,
+        front_facing: bool,
+        value: V,
+    ) -> FragmentRow<V> {
+        FragmentRow {
+            x,
+            y,
+            mask,
+            depth,
+            triangle,
+            front_facing,
+            varying: RowVarying::Constant(value),
+        }
+    }
+
+    /// Lane `k`'s varying: bit for bit what [`Fragment::varying`] would be.
+    ///
+    /// # Panics
+    /// If `k >= ROW_LANES`.
+    #[inline(always)]
+    pub fn varying(&self, k: usize) -> V {
+        match &self.varying {
+            RowVarying::Interpolated { values, weights } => {
+                V::weighted_sum(*values, [weights[0][k], weights[1][k], weights[2][k]])
+            }
+            RowVarying::Constant(v) => *v,
+        }
+    }
+
+    /// The three per-vertex values and the per-lane weights, when the
+    /// varyings are interpolated (for shaders that interpolate lanes
+    /// themselves: lane `k` is `weighted_sum(values, [w[0][k], w[1][k], w[2][k]])`);
+    /// `None` when every lane carries [`varying(0)`](Self::varying).
+    #[inline(always)]
+    pub fn interpolation(&self) -> Option<(&[V; 3], &[[f32; ROW_LANES]; 3])> {
+        match &self.varying {
+            RowVarying::Interpolated { values, weights } => Some((values, weights)),
+            RowVarying::Constant(_) => None,
+        }
+    }
+
+    /// Lane `k` as a [`Fragment`].
+    #[inline(always)]
+    pub fn fragment(&self, k: usize) -> Fragment<V> {
+        Fragment {
+            x: self.x + k as u32,
+            y: self.y,
+            depth: self.depth[k],
+            varying: self.varying(k),
+            triangle: self.triangle,
+            front_facing: self.front_facing,
+        }
+    }
+}
+
 /// The per-fragment stage: a colour, or `None` to discard the fragment
 /// (a discarded fragment writes neither colour nor depth).
 pub trait FragmentShader<V, P>: Sync {
     /// Shades one fragment.
     fn shade(&self, fragment: &Fragment<V>) -> Option<P>;
+
+    /// Shades the fragments of one [`FragmentRow`]: for every lane `k` in
+    /// `row.mask`, writes `out[k]` (unless it discards) and sets bit `k` of
+    /// the returned mask; lanes outside `row.mask` must be left alone.
+    /// `out` starts at pixel `row.x`; it may be shorter than [`ROW_LANES`]
+    /// at the right edge of the target, but always covers the lanes in
+    /// `row.mask`.
+    ///
+    /// The rasterizer calls this for runs of 8 aligned pixels of larger
+    /// primitives and [`shade`](Self::shade) for the rest. The default calls
+    /// `shade` per lane; an override must give the same pixels (it exists to
+    /// do the work of several lanes at once).
+    #[inline(always)]
+    fn shade_row(&self, row: &FragmentRow<V>, out: &mut [P]) -> u8
+    where
+        V: Varying,
+    {
+        let mut written = 0u8;
+        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+            if row.mask & (1 << k) != 0
+                && let Some(c) = self.shade(&row.fragment(k))
+            {
+                *slot = c;
+                written |= 1 << k;
+            }
+        }
+        written
+    }
 }
 
 impl<V, P, F> FragmentShader<V, P> for F
@@ -183,6 +336,38 @@ pub struct Visible {
     pub depth: f32,
     /// Whether the triangle faces the viewer.
     pub front_facing: bool,
+}
+
+/// The resolve stage of [`Rasterizer::draw_deferred_x4`](crate::Rasterizer::draw_deferred_x4):
+/// one pixel from its nearest triangle, and optionally four at once.
+pub trait Resolve<P>: Sync {
+    /// The pixel `(x, y)` from its nearest triangle.
+    fn resolve(&self, x: u32, y: u32, visible: &Visible) -> P;
+
+    /// Four horizontally adjacent pixels `(x + k, y)`, `k < 4`: writes
+    /// `out[k]` for every lane whose `visible[k]` is `Some` and leaves the
+    /// others alone (they are background). `out` may be shorter than 4 at
+    /// the right edge of the target; it covers every `Some` lane. The
+    /// default calls [`resolve`](Self::resolve) per lane; an override must
+    /// give the same pixels.
+    #[inline(always)]
+    fn resolve_x4(&self, x: u32, y: u32, visible: &[Option<Visible>; 4], out: &mut [P]) {
+        for (k, slot) in out.iter_mut().enumerate().take(4) {
+            if let Some(v) = &visible[k] {
+                *slot = self.resolve(x + k as u32, y, v);
+            }
+        }
+    }
+}
+
+impl<P, F> Resolve<P> for F
+where
+    F: Fn(u32, u32, &Visible) -> P + Sync,
+{
+    #[inline(always)]
+    fn resolve(&self, x: u32, y: u32, visible: &Visible) -> P {
+        self(x, y, visible)
+    }
 }
 
 /// Counters of one draw call.

@@ -25,9 +25,10 @@ pub enum ReflectionError {
         /// The rejected value.
         value: f32,
     },
-    /// An attenuation coefficient is negative or non-finite.
+    /// An attenuation coefficient is negative or non-finite, or a range is
+    /// not finite and positive.
     InvalidAttenuation {
-        /// `"constant"`, `"linear"` or `"quadratic"`.
+        /// `"constant"`, `"linear"`, `"quadratic"` or `"range"`.
         field: &'static str,
         /// The rejected value.
         value: f32,
@@ -76,6 +77,13 @@ impl fmt::Display for ReflectionError {
             Self::InvalidShininess { value } => write!(
                 f,
                 "invalid shininess {value}: it must be finite and non-negative"
+            ),
+            Self::InvalidAttenuation {
+                field: "range",
+                value,
+            } => write!(
+                f,
+                "invalid attenuation range {value}: it must be finite and positive"
             ),
             Self::InvalidAttenuation { field, value } => write!(
                 f,
@@ -132,6 +140,11 @@ mod tests {
             value: 2.0,
         };
         assert!(error.to_string().contains("outer_angle"), "{error}");
+        let error = crate::Attenuation::NONE.with_range(-2.0).unwrap_err();
+        assert_eq!(
+            error.to_string(),
+            "invalid attenuation range -2: it must be finite and positive"
+        );
     }
 
     #[test]

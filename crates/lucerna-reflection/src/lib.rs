@@ -5,7 +5,8 @@
 //! towards the eye?*, given a [`Material`], some [`Light`]s, the point, its
 //! normal and the eye position. It is the lighting half of Lucerna; the
 //! shading strategies (flat, Gouraud, Phong) differ only in where they call
-//! [`shade`].
+//! [`shade`] (one point) or [`shade_x4`] (four points at once, e.g. a 2 × 2
+//! pixel quad).
 //!
 //! It is **not** a renderer: it knows nothing of triangles, interpolation,
 //! images, clamping or sRGB. And like every local reflection model it cannot
@@ -23,6 +24,7 @@
 //!
 //! f(d) = 1 / (a + b·d + c·d²)      r = 2(n·l)n − l      (Specular::Reflect, the default)
 //!                                  or max(n·h, 0)^α, h = normalize(l + v)   (Specular::Halfway)
+//! f(d) = clamp(1 − (d/range)⁴, 0, 1) / (a + b·d + c·d²)   with a range (Attenuation::with_range)
 //! ```
 //!
 //! `n` the unit normal, `l` the unit direction to the light, `v` the unit
@@ -30,7 +32,30 @@
 //! emission` from the [`Material`], `La, Ld, Ls` from the [`Light`],
 //! `(a, b, c)` its [`Attenuation`], `spot` its cone falloff ([`LightKind`]).
 //! This is the seed lecture's equation with the two usual extensions it does
-//! not spell out (emission and spot lights).
+//! not spell out (emission and spot lights), plus glTF's optional light
+//! range (KHR_lights_punctual's recommended window, 0 at and beyond it).
+//!
+//! # Written once, for one point or four
+//!
+//! The equation is written once, generic over a private lane type: `f32` for
+//! [`shade`] / [`shade_terms`] and a [`glam::Vec4`] (SSE2 on x86-64) for
+//! [`shade_x4`] / [`shade_terms_x4`], which take four points and normals as a
+//! [`Vec3x4`]. Every branch of the scalar model is a lane mask in the 4-lane
+//! one, and work is skipped where no lane needs it, so lane `i` of
+//! `shade_x4` equals `shade` of lane `i` **bit for bit**, for every input.
+//! The 4-lane form pays off where the four points are neighbours (a pixel
+//! quad): their lanes mostly agree on which lights and lobes they see.
+//!
+//! # The specular power
+//!
+//! `max(r·v, 0)^α` uses the crate's own `pow`, not the platform's `powf`
+//! (which is scalar and may differ between platforms): `2^(α·log2 x)` in
+//! `f64`, with 16- and 32-entry tables and short polynomials, branch-free and
+//! shared by both lane types. Its relative error against `f64::powf` is at
+//! most 6.5e-8 (measured 5.94e-8, i.e. `x^α` correctly rounded to `f32`
+//! except near ties) for `x ∈ (0, 1]`, `α ∈ [0, 10⁴]` wherever the result is
+//! ≥ 1e-30; results below 2^-150 are 0. A test pins the bound and shows an
+//! all-`f32` `exp2(α·log2 x)` failing it (6.2e-6).
 //!
 //! # Conventions
 //!
@@ -67,12 +92,16 @@
 //! * Values too large for f32 become `+inf`, never NaN: for finite arguments
 //!   the result never contains a NaN.
 //!
-//! Validation happens once, in [`Material::new`], [`Attenuation::new`] and
-//! [`Light::new`], which reject negative or non-finite values, an attenuation
-//! that could divide by zero (`a = 0`), zero-length directions and bad cone
-//! angles, each with a [`ReflectionError`] naming the field. After that,
-//! [`shade`] cannot fail; it never allocates, and a material with `ks = 0` or
-//! a light with `Ls = 0` skips the specular power.
+//! Validation happens once, in [`Material::new`], [`Attenuation::new`],
+//! [`Attenuation::with_range`] and [`Light::new`], which reject negative or
+//! non-finite values, an attenuation that could divide by zero (`a = 0`), a
+//! range that is not finite and positive, zero-length directions and bad
+//! cone angles, each with a [`ReflectionError`] naming the field. After that,
+//! [`shade`] and [`shade_x4`] cannot fail; they never allocate, and a
+//! material with `ks = 0` or a light with `Ls = 0` skips the specular power
+//! (for the whole call); a light facing away from every point, or out of
+//! range or outside its cone for all of them, costs no more than its ambient
+//! term and the test.
 //!
 //! # Example
 //!
@@ -109,6 +138,19 @@
 //! // ka·La + (kd·Ld + ks·Ls) / (1 + 0.09·2 + 0.032·4)
 //! let expected = 0.1 * 0.2 + (0.8 + 0.5) / 1.308;
 //! assert!((color.x - expected).abs() < 1e-6);
+//!
+//! // Four points at once, bit for bit the same as four calls.
+//! use lucerna_reflection::{Vec3x4, shade_x4};
+//! let points = [Vec3::ZERO, Vec3::X, Vec3::Z, Vec3::new(1.0, 0.0, 1.0)];
+//! let four = shade_x4(
+//!     &material,
+//!     &[lamp],
+//!     Specular::Reflect,
+//!     Vec3x4::from_array(points),
+//!     Vec3x4::splat(Vec3::Y),
+//!     Vec3::new(0.0, 5.0, 0.0),
+//! );
+//! assert_eq!(four.lane(0), color);
 //! # Ok(())
 //! # }
 //! ```
@@ -116,11 +158,14 @@
 #![forbid(unsafe_code)]
 
 mod error;
+mod lanes;
 mod light;
 mod material;
+mod pow;
 mod shade;
 
 pub use error::ReflectionError;
+pub use lanes::Vec3x4;
 pub use light::{Attenuation, Light, LightKind};
 pub use material::Material;
-pub use shade::{ShadeTerms, Specular, shade, shade_terms};
+pub use shade::{ShadeTerms, Specular, shade, shade_terms, shade_terms_x4, shade_x4};

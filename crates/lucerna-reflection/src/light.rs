@@ -5,20 +5,27 @@ use core::f32::consts::FRAC_PI_2;
 use glam::Vec3;
 
 use crate::error::{ReflectionError, check_color};
+use crate::lanes::{Direction, Lanes, Mask, V3, unit_and_length};
 
 /// Distance attenuation `f(d) = 1/(a + b·d + c·d²)` with constant `a`,
-/// linear `b` and quadratic `c` coefficients.
+/// linear `b` and quadratic `c` coefficients, optionally cut off at a range
+/// (KHR_lights_punctual's `range`): then
+/// `f(d) = clamp(1 − (d/range)⁴, 0, 1) / (a + b·d + c·d²)`, the window the
+/// extension recommends, which is 1 at the light and reaches 0 smoothly at
+/// `range` (and stays 0 beyond it).
 ///
 /// [`Attenuation::new`] requires all three to be finite and non-negative and
 /// `a > 0`. Then the denominator is at least `a > 0` for every d ≥ 0, so the
-/// factor is finite, positive at every finite distance and non-increasing in
-/// d. (With `a = 0` the denominator is 0 at d = 0, where a light touches the
-/// surface, so it is rejected even when `b` or `c` is positive.)
+/// factor is finite, positive at every finite distance (inside the range, if
+/// one is set) and non-increasing in d. (With `a = 0` the denominator is 0 at
+/// d = 0, where a light touches the surface, so it is rejected even when `b`
+/// or `c` is positive.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attenuation {
     constant: f32,
     linear: f32,
     quadratic: f32,
+    range: Option<f32>,
 }
 
 impl Attenuation {
@@ -27,6 +34,7 @@ impl Attenuation {
         constant: 1.0,
         linear: 0.0,
         quadratic: 0.0,
+        range: None,
     };
 
     /// Builds `1/(constant + linear·d + quadratic·d²)`.
@@ -52,6 +60,27 @@ impl Attenuation {
             constant,
             linear,
             quadratic,
+            range: None,
+        })
+    }
+
+    /// The same attenuation, cut off at `range`: the factor is multiplied by
+    /// the window `clamp(1 − (d/range)⁴, 0, 1)`, so it is 0 at and beyond
+    /// `range` (a light with a range skips every point it cannot reach).
+    ///
+    /// # Errors
+    /// [`ReflectionError::InvalidAttenuation`] naming `"range"` when `range`
+    /// is not finite and positive.
+    pub fn with_range(self, range: f32) -> Result<Self, ReflectionError> {
+        if !(range.is_finite() && range > 0.0) {
+            return Err(ReflectionError::InvalidAttenuation {
+                field: "range",
+                value: range,
+            });
+        }
+        Ok(Self {
+            range: Some(range),
+            ..self
         })
     }
 
@@ -73,7 +102,15 @@ impl Attenuation {
         self.quadratic
     }
 
-    /// `1/(a + b·d + c·d²)` at `distance`.
+    /// The distance at which the light is cut off ([`Attenuation::with_range`]),
+    /// if any: finite and positive.
+    #[must_use]
+    pub fn range(&self) -> Option<f32> {
+        self.range
+    }
+
+    /// `1/(a + b·d + c·d²)` at `distance`, or with a range
+    /// `clamp(1 − (d/range)⁴, 0, 1)/(a + b·d + c·d²)`.
     ///
     /// Never NaN and never infinite: a negative or NaN distance counts as 0,
     /// an infinite one as `f32::MAX`; the result lies in `[0, f32::MAX]`
@@ -82,15 +119,33 @@ impl Attenuation {
     #[must_use]
     #[inline]
     pub fn factor(&self, distance: f32) -> f32 {
+        self.factor_lanes(distance)
+    }
+
+    /// [`Attenuation::factor`] per lane.
+    #[inline]
+    pub(crate) fn factor_lanes<L: Lanes>(&self, distance: L) -> L {
         // `d >= 0.0` is false for NaN, which therefore becomes 0.
-        let d = if distance >= 0.0 {
-            distance.min(f32::MAX)
-        } else {
-            0.0
-        };
+        let d = L::select(
+            distance.ge(L::splat(0.0)),
+            distance.min(L::splat(f32::MAX)),
+            L::splat(0.0),
+        );
         // Every product is of non-negative finite numbers: no 0·∞, no NaN.
-        let denominator = self.constant + self.linear * d + self.quadratic * d * d;
-        (1.0 / denominator).min(f32::MAX)
+        let denominator =
+            L::splat(self.constant) + L::splat(self.linear) * d + L::splat(self.quadratic) * d * d;
+        let numerator = match self.range {
+            None => L::splat(1.0),
+            // q is finite or +inf (then the window is 0); never NaN.
+            Some(range) => {
+                let q = d / L::splat(range);
+                let q2 = q * q;
+                (L::splat(1.0) - q2 * q2)
+                    .max(L::splat(0.0))
+                    .min(L::splat(1.0))
+            }
+        };
+        (numerator / denominator).min(L::splat(f32::MAX))
     }
 }
 
@@ -313,43 +368,62 @@ impl Light {
     #[must_use]
     #[inline]
     pub fn to_light(&self, position: Vec3) -> (Vec3, f32) {
+        let to_light = self.toward_light_lanes(V3::from(position));
+        (to_light.unit.into(), to_light.length)
+    }
+
+    /// [`Light::to_light`] per lane.
+    #[inline]
+    pub(crate) fn toward_light_lanes<L: Lanes>(&self, position: V3<L>) -> Direction<L> {
         match self.kind {
-            LightKind::Directional { direction } => (-direction, f32::INFINITY),
+            LightKind::Directional { direction } => Direction {
+                unit: V3::splat(-direction),
+                length: L::splat(f32::INFINITY),
+                defined: L::Mask::splat(true),
+            },
             LightKind::Point {
                 position: light, ..
             }
             | LightKind::Spot {
                 position: light, ..
-            } => unit_and_length(light - position),
+            } => unit_and_length(V3::splat(light) - position),
         }
     }
 
+    /// [`Light::falloff_lanes`] for one point.
+    #[cfg(test)]
+    pub(crate) fn falloff(&self, position: Vec3) -> f32 {
+        self.falloff_lanes(&self.toward_light_lanes(V3::from(position)))
+    }
+
     /// The factor `f(d)·spot` that scales the diffuse and specular terms for
-    /// the direction `to_light` and `distance` given by [`Light::to_light`]
-    /// (the ambient term is not scaled). It lies in `[0, f32::MAX]`.
+    /// the direction and distance to the light given by
+    /// [`Light::toward_light_lanes`] (the ambient term is not scaled). It lies
+    /// in `[0, f32::MAX]`.
     ///
-    /// Where the light coincides with the point (`to_light` zero) the factor
+    /// Where the light coincides with the point (no direction) the factor
     /// is `f(0) = 1/a`: a spot counts as fully on at its own apex.
     #[inline]
-    pub(crate) fn falloff(&self, to_light: Vec3, distance: f32) -> f32 {
+    pub(crate) fn falloff_lanes<L: Lanes>(&self, to_light: &Direction<L>) -> L {
+        let distance = to_light.length;
         match self.kind {
-            LightKind::Directional { .. } => 1.0,
-            LightKind::Point { attenuation, .. } => attenuation.factor(distance),
+            LightKind::Directional { .. } => L::splat(1.0),
+            LightKind::Point { attenuation, .. } => attenuation.factor_lanes(distance),
             LightKind::Spot {
                 direction,
                 attenuation,
                 ..
             } => {
-                let spot = if to_light == Vec3::ZERO {
-                    1.0
-                } else {
-                    self.spot_factor(-to_light.dot(direction))
-                };
-                if spot > 0.0 {
-                    attenuation.factor(distance) * spot
-                } else {
-                    0.0
+                let spot = L::select(
+                    to_light.defined,
+                    self.spot_factor(-to_light.unit.dot(V3::splat(direction))),
+                    L::splat(1.0),
+                );
+                let on = spot.gt(L::splat(0.0));
+                if !on.any() {
+                    return L::splat(0.0);
                 }
+                L::select(on, attenuation.factor_lanes(distance) * spot, L::splat(0.0))
             }
         }
     }
@@ -357,16 +431,15 @@ impl Light {
     /// The spot falloff for a ray at `cos_angle` from the axis: 1 inside the
     /// inner cone, 0 outside the outer one, smoothstep in between.
     #[inline]
-    fn spot_factor(&self, cos_angle: f32) -> f32 {
+    fn spot_factor<L: Lanes>(&self, cos_angle: L) -> L {
+        let cos_outer = L::splat(self.cos_outer);
         if self.inverse_band == 0.0 {
-            return if cos_angle >= self.cos_outer {
-                1.0
-            } else {
-                0.0
-            };
+            return L::select(cos_angle.ge(cos_outer), L::splat(1.0), L::splat(0.0));
         }
-        let t = ((cos_angle - self.cos_outer) * self.inverse_band).clamp(0.0, 1.0);
-        t * t * (3.0 - 2.0 * t)
+        let t = ((cos_angle - cos_outer) * L::splat(self.inverse_band))
+            .max(L::splat(0.0))
+            .min(L::splat(1.0));
+        t * t * (L::splat(3.0) - L::splat(2.0) * t)
     }
 }
 
@@ -388,30 +461,6 @@ fn check_direction(value: Vec3) -> Result<Vec3, ReflectionError> {
             field: "direction",
             value,
         })
-}
-
-/// `(offset / |offset|, |offset|)`, robust at both ends of the f32 range:
-/// `(0, 0)` where the offset is too short to normalise, and a rescaled
-/// computation where `|offset|²` overflows.
-#[inline]
-pub(crate) fn unit_and_length(offset: Vec3) -> (Vec3, f32) {
-    let length_squared = offset.length_squared();
-    if (f32::MIN_POSITIVE..=f32::MAX).contains(&length_squared) {
-        let length = length_squared.sqrt();
-        (offset * length.recip(), length)
-    } else if length_squared < f32::MIN_POSITIVE {
-        (Vec3::ZERO, 0.0)
-    } else {
-        // Squares overflowed: scale by the largest component first.
-        let scale = offset.abs().max_element();
-        if scale.is_finite() && scale > 0.0 {
-            let unit = offset / scale;
-            let length = unit.length();
-            (unit / length, scale * length)
-        } else {
-            (Vec3::ZERO, f32::INFINITY)
-        }
-    }
 }
 
 #[cfg(test)]
@@ -455,6 +504,64 @@ mod tests {
             (valid.constant(), valid.linear(), valid.quadratic()),
             (1.0, 0.09, 0.032)
         );
+    }
+
+    #[test]
+    fn range_is_validated_and_kept() {
+        let base = Attenuation::new(1.0, 0.09, 0.032).unwrap();
+        assert_eq!(base.range(), None);
+        assert_eq!(Attenuation::NONE.range(), None);
+        let ranged = base.with_range(10.0).unwrap();
+        assert_eq!(ranged.range(), Some(10.0));
+        assert_eq!(
+            (ranged.constant(), ranged.linear(), ranged.quadratic()),
+            (1.0, 0.09, 0.032)
+        );
+        for bad in [0.0, -0.0, -1.0, f32::NAN, f32::INFINITY] {
+            let error = base.with_range(bad).unwrap_err();
+            assert!(
+                matches!(
+                    error,
+                    ReflectionError::InvalidAttenuation { field: "range", .. }
+                ),
+                "{bad}: {error:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_range_windows_the_factor() {
+        // a = 2, b = 0.5, c = 0.25, range 4: at d = 2 the window is
+        // 1 − (1/2)⁴ = 15/16 and the denominator 2 + 1 + 1 = 4 (all exact).
+        let attenuation = Attenuation::new(2.0, 0.5, 0.25)
+            .unwrap()
+            .with_range(4.0)
+            .unwrap();
+        assert_eq!(attenuation.factor(0.0), 0.5);
+        assert_eq!(attenuation.factor(2.0), 15.0 / 16.0 / 4.0);
+        assert_eq!(attenuation.factor(4.0), 0.0);
+        for beyond in [4.0001, 5.0, 1e30, f32::MAX, f32::INFINITY] {
+            assert_eq!(attenuation.factor(beyond), 0.0, "{beyond}");
+        }
+        // Just inside the range it is small but positive.
+        assert!(attenuation.factor(3.999) > 0.0);
+        // Non-increasing, and never above the unwindowed factor.
+        let plain = Attenuation::new(2.0, 0.5, 0.25).unwrap();
+        let mut previous = f32::INFINITY;
+        for i in 0..=5000 {
+            let d = i as f32 * 1e-3;
+            let f = attenuation.factor(d);
+            assert!(f <= previous && f <= plain.factor(d), "{d}");
+            previous = f;
+        }
+        // Negative check: a window that forgot the clamp goes negative
+        // beyond the range, which the tests above would catch.
+        let unclamped = |d: f32| (1.0 - (d / 4.0).powi(4)) / plain.factor(d).recip();
+        assert!(unclamped(5.0) < 0.0);
+        // A tiny range: d/range overflows to +inf, the window is 0, no NaN.
+        let tiny = Attenuation::NONE.with_range(f32::from_bits(1)).unwrap();
+        assert_eq!(tiny.factor(1.0), 0.0);
+        assert_eq!(tiny.factor(0.0), 1.0);
     }
 
     #[test]
@@ -564,8 +671,7 @@ mod tests {
     }
 
     fn falloff_at(light: &Light, position: Vec3) -> f32 {
-        let (to_light, distance) = light.to_light(position);
-        light.falloff(to_light, distance)
+        light.falloff(position)
     }
 
     #[test]
@@ -605,6 +711,12 @@ mod tests {
 
     #[test]
     fn unit_and_length_covers_the_f32_range() {
+        let unit_and_length = |offset: Vec3| {
+            let direction = unit_and_length(V3::from(offset));
+            let unit = Vec3::from(direction.unit);
+            assert_eq!(direction.defined, unit != Vec3::ZERO, "{offset}");
+            (unit, direction.length)
+        };
         assert_eq!(unit_and_length(Vec3::ZERO), (Vec3::ZERO, 0.0));
         assert_eq!(unit_and_length(Vec3::splat(1e-30)), (Vec3::ZERO, 0.0));
         let (unit, length) = unit_and_length(Vec3::new(3e38, -3e38, 0.0));

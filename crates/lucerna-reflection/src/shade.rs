@@ -1,9 +1,11 @@
-//! [`shade`]: the reflection model evaluated at one surface point. This file
-//! is the only place the equation is written.
+//! [`shade`] and [`shade_x4`]: the reflection model evaluated at one surface
+//! point or at four. This file (`evaluate`) is the only place the equation is
+//! written; [`crate::lanes`] holds the lane types it is generic over.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
-use crate::light::{Light, unit_and_length};
+use crate::lanes::{Lanes, Mask, V3, Vec3x4, unit_and_length};
+use crate::light::Light;
 use crate::material::Material;
 
 /// Which specular lobe to use.
@@ -83,70 +85,200 @@ pub fn shade_terms(
     normal: Vec3,
     eye: Vec3,
 ) -> ShadeTerms {
-    let mut terms = ShadeTerms {
+    let terms = evaluate::<f32>(
+        material,
+        lights,
+        specular,
+        position.into(),
+        normal.into(),
+        eye,
+    );
+    ShadeTerms {
+        emission: terms.emission,
+        ambient: terms.ambient,
+        diffuse: terms.diffuse.into(),
+        specular: terms.specular.into(),
+    }
+}
+
+/// [`shade`] for four surface points at once: lane `i` of the result equals
+/// `shade(material, lights, specular, position.lane(i), normal.lane(i), eye)`
+/// bit for bit, for every input (NaN normals included).
+///
+/// The four lanes are evaluated together in [`glam::Vec4`]s (SSE2 on
+/// x86-64); a branch of the scalar model is taken only when no lane needs
+/// the other side, so four points that all face away from a light skip it as
+/// one point would. The equation is the one [`shade`] evaluates, not a copy:
+/// both are the same generic code. Never allocates; never NaN for finite
+/// arguments.
+#[must_use]
+#[inline]
+pub fn shade_x4(
+    material: &Material,
+    lights: &[Light],
+    specular: Specular,
+    position: Vec3x4,
+    normal: Vec3x4,
+    eye: Vec3,
+) -> Vec3x4 {
+    evaluate::<Vec4>(
+        material,
+        lights,
+        specular,
+        position.into(),
+        normal.into(),
+        eye,
+    )
+    .total()
+    .into()
+}
+
+/// [`shade_terms`] for four surface points at once: element `i` equals
+/// `shade_terms(material, lights, specular, position.lane(i), normal.lane(i), eye)`
+/// bit for bit. Same evaluation as [`shade_x4`].
+#[must_use]
+#[inline]
+pub fn shade_terms_x4(
+    material: &Material,
+    lights: &[Light],
+    specular: Specular,
+    position: Vec3x4,
+    normal: Vec3x4,
+    eye: Vec3,
+) -> [ShadeTerms; 4] {
+    let terms = evaluate::<Vec4>(
+        material,
+        lights,
+        specular,
+        position.into(),
+        normal.into(),
+        eye,
+    );
+    let diffuse = Vec3x4::from(terms.diffuse);
+    let specular = Vec3x4::from(terms.specular);
+    [0, 1, 2, 3].map(|i| ShadeTerms {
+        emission: terms.emission,
+        ambient: terms.ambient,
+        diffuse: diffuse.lane(i),
+        specular: specular.lane(i),
+    })
+}
+
+/// [`ShadeTerms`] per lane. Emission and ambient do not depend on the point,
+/// so they are one [`Vec3`] for all lanes.
+struct LaneTerms<L> {
+    emission: Vec3,
+    ambient: Vec3,
+    diffuse: V3<L>,
+    specular: V3<L>,
+}
+
+impl<L: Lanes> LaneTerms<L> {
+    /// [`ShadeTerms::total`] per lane, summed in the same order.
+    #[inline]
+    fn total(&self) -> V3<L> {
+        V3::splat(self.emission + self.ambient) + self.diffuse + self.specular
+    }
+}
+
+/// `sum + color · weight` per channel, for a weight that is zero wherever
+/// the scalar model would skip the term: `color` is finite and non-negative,
+/// so that adds `±0`, and `sum` is never `-0` (it starts at `+0` and only
+/// grows), so it is left bit for bit as skipping would leave it.
+#[inline]
+fn add_weighted<L: Lanes>(sum: V3<L>, color: Vec3, weight: L) -> V3<L> {
+    V3 {
+        x: sum.x + L::splat(color.x) * weight,
+        y: sum.y + L::splat(color.y) * weight,
+        z: sum.z + L::splat(color.z) * weight,
+    }
+}
+
+/// The reflection model, written once for one lane (`f32`) or four
+/// ([`Vec4`]). Each `if` of the scalar model is a lane mask here, and the
+/// work behind it is skipped when no lane needs it.
+#[inline]
+fn evaluate<L: Lanes>(
+    material: &Material,
+    lights: &[Light],
+    specular: Specular,
+    position: V3<L>,
+    normal: V3<L>,
+    eye: Vec3,
+) -> LaneTerms<L> {
+    let zero = L::splat(0.0);
+    let mut terms = LaneTerms {
         emission: material.emission(),
-        ..ShadeTerms::default()
+        ambient: Vec3::ZERO,
+        diffuse: V3::zero(),
+        specular: V3::zero(),
     };
     // The eye direction is needed only for the specular term; where the eye
     // sits on the point it is undefined and there is no specular at all.
-    let to_eye = if material.has_specular() {
-        match unit_and_length(eye - position) {
-            (v, _) if v != Vec3::ZERO => Some(v),
-            _ => None,
-        }
+    let (to_eye, sees_eye) = if material.has_specular() {
+        let v = unit_and_length(V3::splat(eye) - position);
+        (v.unit, v.defined)
     } else {
-        None
+        (V3::zero(), L::Mask::splat(false))
     };
     let alpha = material.shininess();
 
     for light in lights {
         terms.ambient += material.ka() * light.ambient();
 
-        let (to_light, distance) = light.to_light(position);
+        let to_light = light.toward_light_lanes(position);
         // A light sitting on the point lights it head-on along its normal.
-        let l = if to_light == Vec3::ZERO {
-            normal
-        } else {
-            to_light
-        };
+        let l = V3::select(to_light.defined, to_light.unit, normal);
         let n_dot_l = normal.dot(l);
         // A NaN (from a non-finite normal) counts as facing away.
-        if n_dot_l.is_nan() || n_dot_l <= 0.0 {
+        let mut lit = n_dot_l.gt(zero);
+        if !lit.any() {
             continue;
         }
-        let factor = light.falloff(to_light, distance);
-        if factor <= 0.0 {
+        let factor = light.falloff_lanes(&to_light);
+        lit = lit & factor.gt(zero);
+        if !lit.any() {
             continue;
         }
 
-        // The weights are finite and positive, so a colour product that
+        // The weights are finite and non-negative, so a colour product that
         // overflowed to +inf is never multiplied by 0 (no NaN).
-        let diffuse_weight = (n_dot_l * factor).min(f32::MAX);
-        if diffuse_weight > 0.0 {
-            terms.diffuse += material.kd() * light.diffuse() * diffuse_weight;
-        }
+        let diffuse_weight = L::select(lit, (n_dot_l * factor).min(L::splat(f32::MAX)), zero);
+        terms.diffuse = add_weighted(
+            terms.diffuse,
+            material.kd() * light.diffuse(),
+            diffuse_weight,
+        );
 
-        if let Some(v) = to_eye
-            && light.has_specular()
-        {
-            let cosine = match specular {
-                Specular::Reflect => (2.0 * n_dot_l * normal - l).dot(v),
-                Specular::Halfway => normal.dot((l + v).normalize_or_zero()),
-            };
-            // Clamped to [0, 1] (NaN to 0), so the power is at most 1 for any
-            // α. Outside the lobe the power is skipped: 0^α = 0, but 0^0 = 1.
-            let lobe = if cosine > 0.0 {
-                cosine.min(1.0).powf(alpha)
-            } else if alpha == 0.0 {
-                1.0
-            } else {
-                0.0
-            };
-            let specular_weight = lobe * factor;
-            if specular_weight > 0.0 {
-                terms.specular += material.ks() * light.specular() * specular_weight;
-            }
+        if !light.has_specular() {
+            continue;
         }
+        let shiny = lit & sees_eye;
+        if !shiny.any() {
+            continue;
+        }
+        let cosine = match specular {
+            Specular::Reflect => (normal.scale(L::splat(2.0) * n_dot_l) - l).dot(to_eye),
+            Specular::Halfway => normal.dot((l + to_eye).normalize_or_zero()),
+        };
+        // Clamped to [0, 1] (NaN to 0), so the power is at most 1 for any
+        // α. Outside the lobe the power is skipped: 0^α = 0, but 0^0 = 1.
+        let lobe = if alpha == 0.0 {
+            L::splat(1.0)
+        } else {
+            let inside = cosine.gt(zero);
+            if inside.any() {
+                L::select(inside, cosine.min(L::splat(1.0)).pow(alpha), zero)
+            } else {
+                zero
+            }
+        };
+        let specular_weight = L::select(shiny, lobe * factor, zero);
+        terms.specular = add_weighted(
+            terms.specular,
+            material.ks() * light.specular(),
+            specular_weight,
+        );
     }
     terms
 }
@@ -154,7 +286,7 @@ pub fn shade_terms(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Attenuation, LightKind};
+    use crate::{Attenuation, LightKind, Vec3x4};
 
     fn material(shininess: f32) -> Material {
         Material::new(
@@ -462,5 +594,61 @@ mod tests {
             Vec3::Y,
         );
         assert_eq!(two, m.emission() + m.ka() * light.ambient() * 2.0);
+    }
+
+    /// Four different points in one call give what four calls give, bit for
+    /// bit; and that comparison is sharp enough to see a 1e-5 change of one
+    /// input in one lane only (the negative control for the property test
+    /// that checks this over random scenes).
+    #[test]
+    fn shade_x4_matches_four_calls_and_the_check_is_sharp() {
+        let m = material(40.0);
+        let lights = [
+            lamp(
+                Vec3::new(0.5, 2.0, 0.3),
+                Attenuation::new(1.0, 0.09, 0.032).unwrap(),
+            ),
+            lamp(Vec3::new(-3.0, 1.0, 0.0), Attenuation::NONE),
+        ];
+        let eye = Vec3::new(0.2, 3.0, 1.0);
+        let points = [
+            Vec3::ZERO,
+            Vec3::new(0.1, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 0.1),
+            Vec3::X,
+        ];
+        let normals = [Vec3::Y, Vec3::new(0.6, 0.8, 0.0), Vec3::NEG_Y, Vec3::ZERO];
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        for mode in [Specular::Reflect, Specular::Halfway] {
+            let four = shade_x4(
+                &m,
+                &lights,
+                mode,
+                Vec3x4::from_array(points),
+                Vec3x4::from_array(normals),
+                eye,
+            );
+            for i in 0..4 {
+                let one = shade(&m, &lights, mode, points[i], normals[i], eye);
+                assert_eq!(bits(four.lane(i)), bits(one), "{mode:?} lane {i}");
+            }
+            // Lane 1's normal 1e-5 off in x changes its colour bits.
+            let mut nudged = normals;
+            nudged[1].x += 1e-5;
+            let moved = shade_x4(
+                &m,
+                &lights,
+                mode,
+                Vec3x4::from_array(points),
+                Vec3x4::from_array(nudged),
+                eye,
+            );
+            assert_ne!(bits(moved.lane(1)), bits(four.lane(1)), "{mode:?}");
+            assert_eq!(
+                bits(moved.lane(0)),
+                bits(four.lane(0)),
+                "lanes are independent"
+            );
+        }
     }
 }

@@ -1,7 +1,10 @@
 //! Property tests of the reflection model, with fixed seeds.
 
 use glam::{Quat, Vec3};
-use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, shade, shade_terms};
+use lucerna_reflection::{
+    Attenuation, Light, LightKind, Material, Specular, Vec3x4, shade, shade_terms, shade_terms_x4,
+    shade_x4,
+};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 
@@ -34,6 +37,15 @@ fn attenuation() -> impl Strategy<Value = Attenuation> {
         .prop_map(|(a, b, c)| Attenuation::new(a, b, c).expect("valid coefficients"))
 }
 
+/// Half without a range, half cut off somewhere between 0.5 and 12 (the
+/// lights sit within ~10 of the points, so some points lie beyond it).
+fn light_attenuation() -> impl Strategy<Value = Attenuation> {
+    (attenuation(), prop::option::of(0.5f32..12.0)).prop_map(|(a, range)| match range {
+        Some(range) => a.with_range(range).expect("valid range"),
+        None => a,
+    })
+}
+
 fn material() -> impl Strategy<Value = Material> {
     (
         color(1.0),
@@ -49,7 +61,7 @@ fn material() -> impl Strategy<Value = Material> {
 
 fn kind() -> impl Strategy<Value = LightKind> {
     prop_oneof![
-        (point(5.0), attenuation()).prop_map(|(position, attenuation)| LightKind::Point {
+        (point(5.0), light_attenuation()).prop_map(|(position, attenuation)| LightKind::Point {
             position,
             attenuation
         }),
@@ -57,7 +69,7 @@ fn kind() -> impl Strategy<Value = LightKind> {
         (
             point(5.0),
             unit(),
-            attenuation(),
+            light_attenuation(),
             0.0f32..=1.0,
             0.01f32..=core::f32::consts::FRAC_PI_2
         )
@@ -180,6 +192,24 @@ proptest! {
     }
 
     #[test]
+    fn a_range_only_ever_lowers_the_factor(
+        a in attenuation(),
+        range in 1e-3f32..1e3,
+        d0 in 0.0f32..2e3,
+        step in 0.0f32..1e3,
+    ) {
+        let ranged = a.with_range(range).unwrap();
+        prop_assert_eq!(ranged.factor(0.0), a.factor(0.0));
+        prop_assert!(ranged.factor(d0) >= ranged.factor(d0 + step));
+        prop_assert!(ranged.factor(d0) <= a.factor(d0));
+        if d0 >= range {
+            prop_assert_eq!(ranged.factor(d0), 0.0);
+        } else if d0 < range * 0.99 {
+            prop_assert!(ranged.factor(d0) > 0.0);
+        }
+    }
+
+    #[test]
     fn output_is_finite_and_non_negative(
         m in material(),
         lights in prop::collection::vec(light(), 0..4),
@@ -269,4 +299,81 @@ proptest! {
             prop_assert!((double_angle - reflect).abs() < 1e-4, "{} vs {}", double_angle, reflect);
         }
     }
+
+    /// The 4-lane model is the scalar one, bit for bit, lane by lane: four
+    /// different points and normals (zero, NaN and facing-away normals, a light
+    /// on one of the points, the eye on one of them) against 1–8 mixed lights.
+    #[test]
+    fn shade_x4_equals_shade_bit_for_bit_in_every_lane(
+        ka in color(1.0), kd in color(1.0), ks in color(1.0), emission in color(0.2),
+        alpha in prop::sample::select(vec![0.0f32, 1.0, 7.5, 64.0, 1e4]),
+        no_specular in prop::bool::weighted(0.15),
+        lights in prop::collection::vec(light(), 1..=8),
+        mode in mode(),
+        points in prop::array::uniform4(point(3.0)),
+        normals in prop::array::uniform4((unit(), 0u8..8)),
+        eye in point(6.0),
+        placements in prop::collection::vec(0u8..12, 8),
+        eye_on in 0usize..6,
+    ) {
+        let ks = if no_specular { Vec3::ZERO } else { ks };
+        let m = Material::new(ka, kd, ks, alpha, emission).unwrap();
+        let normals = [0, 1, 2, 3].map(|i| match normals[i] {
+            (_, 0) => Vec3::ZERO,
+            (_, 1) => Vec3::NAN,
+            (n, 2) => -n,
+            (n, _) => n,
+        });
+        // Lights moved onto a point (d = 0) or onto its tangent plane.
+        let lights: Vec<Light> = lights
+            .into_iter()
+            .zip(&placements)
+            .map(|(l, &p)| {
+                let i = usize::from(p % 4);
+                placed(l, points[i], normals[i].normalize_or(Vec3::Y), p / 4)
+            })
+            .collect();
+        let eye = if eye_on < 4 { points[eye_on] } else { eye };
+        let position = Vec3x4::from_array(points);
+        let normal = Vec3x4::from_array(normals);
+        let four = shade_x4(&m, &lights, mode, position, normal, eye).to_array();
+        let four_terms = shade_terms_x4(&m, &lights, mode, position, normal, eye);
+        for i in 0..4 {
+            let one = shade(&m, &lights, mode, points[i], normals[i], eye);
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            prop_assert_eq!(bits(four[i]), bits(one), "lane {}: {} vs {}", i, four[i], one);
+            prop_assert!(one.is_finite());
+            let terms = shade_terms(&m, &lights, mode, points[i], normals[i], eye);
+            for (a, b) in [
+                (four_terms[i].emission, terms.emission),
+                (four_terms[i].ambient, terms.ambient),
+                (four_terms[i].diffuse, terms.diffuse),
+                (four_terms[i].specular, terms.specular),
+            ] {
+                prop_assert_eq!(bits(a), bits(b), "lane {}: {:?} vs {:?}", i, four_terms[i], terms);
+            }
+        }
+    }
+}
+
+#[test]
+fn vec3x4_lanes_round_trip() {
+    let v = [
+        Vec3::X,
+        Vec3::new(1.0, 2.0, 3.0),
+        Vec3::NEG_Z,
+        Vec3::splat(-0.5),
+    ];
+    let four = Vec3x4::from_array(v);
+    assert_eq!(four.to_array(), v);
+    assert_eq!(four.lane(1), Vec3::new(1.0, 2.0, 3.0));
+    assert_eq!(four.x.to_array(), [1.0, 1.0, 0.0, -0.5]);
+    assert_eq!(Vec3x4::splat(Vec3::Y).to_array(), [Vec3::Y; 4]);
+    assert_eq!(Vec3x4::default().to_array(), [Vec3::ZERO; 4]);
+}
+
+#[test]
+#[should_panic(expected = "index out of bounds")]
+fn vec3x4_lane_panics_past_the_fourth() {
+    let _ = Vec3x4::splat(Vec3::ONE).lane(4);
 }

@@ -102,30 +102,8 @@ fn collect(path: &Path, depth: u32, out: &mut Vec<PathBuf>) {
 mod tests {
     use super::*;
 
-    fn assets() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/models")
-    }
-
-    #[test]
-    fn obj_lists_its_material_library_and_textures() {
-        let obj = assets().join("obj-cube-mcguire/cube.obj");
-        let files = referenced_files(&obj);
-        let names: Vec<String> = files
-            .iter()
-            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
-            .collect();
-        assert_eq!(names, ["cube.obj", "default.mtl", "default.png"]);
-    }
-
-    #[test]
-    fn gltf_lists_external_buffers_but_not_data_uris() {
-        let separate = referenced_files(&assets().join("gltf-Box/glTF/Box.gltf"));
-        assert_eq!(separate.len(), 2, "{separate:?}");
-        assert!(separate[1].ends_with("Box0.bin"));
-        let embedded = referenced_files(&assets().join("gltf-Box/glTF-Embedded/Box.gltf"));
-        assert_eq!(embedded.len(), 1, "{embedded:?}");
-    }
-
+    // The tests against the shipped models are in tests/models.rs (the
+    // published package has no assets/).
     #[test]
     fn missing_or_unreadable_files_contribute_only_themselves() {
         let files = referenced_files(Path::new("/nonexistent/scene.toml"));

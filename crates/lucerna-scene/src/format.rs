@@ -15,7 +15,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::builtin::{Shape, ShapeParameters};
-use crate::{MAX_IMAGE_SIZE, SceneError};
+use crate::{GltfCamera, MAX_IMAGE_SIZE, SceneError};
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -59,6 +59,7 @@ struct CameraSection {
     fov_y: Option<Spanned<f32>>,
     near: Option<Spanned<f32>>,
     far: Option<Spanned<f32>>,
+    gltf: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -184,6 +185,7 @@ struct LightSection {
     diffuse: Option<Spanned<[f32; 3]>>,
     specular: Option<Spanned<[f32; 3]>>,
     attenuation: Option<Spanned<[f32; 3]>>,
+    range: Option<Spanned<f32>>,
     inner_angle: Option<Spanned<f32>>,
     outer_angle: Option<Spanned<f32>>,
 }
@@ -261,11 +263,21 @@ pub(crate) struct LightSpec {
     pub outer_angle: f32,
 }
 
+/// `[camera] gltf = ...`: a camera of a glTF model, and where the scene
+/// file selects it (`None` for `--camera` on the command line).
+#[derive(Clone, Debug)]
+pub(crate) struct CameraChoice {
+    pub selector: GltfCamera,
+    pub position: Option<(usize, usize)>,
+}
+
 /// A checked scene description, before any model is loaded.
 #[derive(Clone, Debug)]
 pub(crate) struct SceneSpec {
     pub options: RenderOptions,
     pub camera: Option<CameraSpec>,
+    /// A glTF camera to look through (then `camera` is `None`).
+    pub gltf_camera: Option<CameraChoice>,
     pub normal_source: NormalSource,
     pub normal_options: NormalOptions,
     pub objects: Vec<ObjectSpec>,
@@ -278,6 +290,7 @@ impl SceneSpec {
         SceneSpec {
             options: RenderOptions::default(),
             camera: None,
+            gltf_camera: None,
             normal_source: NormalSource::Auto,
             normal_options: NormalOptions::default(),
             objects: vec![ObjectSpec {
@@ -363,7 +376,16 @@ pub(crate) fn parse_scene(source: &str, origin: &Path) -> Result<SceneSpec, Scen
     let ctx = Ctx { origin, source };
     let options = image_and_shading(&ctx, &file)?;
 
-    let camera = file.camera.as_ref().map(|c| camera(&ctx, c)).transpose()?;
+    let gltf_camera = file
+        .camera
+        .as_ref()
+        .map(|c| gltf_camera(&ctx, c))
+        .transpose()?
+        .flatten();
+    let camera = match gltf_camera {
+        Some(_) => None,
+        None => file.camera.as_ref().map(|c| camera(&ctx, c)).transpose()?,
+    };
 
     let weighting = file.normals.weighting.map(|w| match w {
         WeightingName::Uniform => Weighting::Uniform,
@@ -408,6 +430,7 @@ pub(crate) fn parse_scene(source: &str, origin: &Path) -> Result<SceneSpec, Scen
     Ok(SceneSpec {
         options,
         camera,
+        gltf_camera,
         normal_source: file.normals.source.unwrap_or_default(),
         normal_options,
         objects,
@@ -487,6 +510,49 @@ fn image_and_shading(ctx: &Ctx<'_>, file: &SceneFile) -> Result<RenderOptions, S
         };
     }
     Ok(options)
+}
+
+/// `[camera] gltf`: a name (string) or an index (non-negative integer),
+/// and nothing else in the table.
+fn gltf_camera(ctx: &Ctx<'_>, c: &CameraSection) -> Result<Option<CameraChoice>, SceneError> {
+    let Some(value) = &c.gltf else {
+        return Ok(None);
+    };
+    let others = [
+        ("eye", c.eye.as_ref().map(Spanned::span)),
+        ("target", c.target.as_ref().map(Spanned::span)),
+        ("up", c.up.as_ref().map(Spanned::span)),
+        ("fov_y", c.fov_y.as_ref().map(Spanned::span)),
+        ("near", c.near.as_ref().map(Spanned::span)),
+        ("far", c.far.as_ref().map(Spanned::span)),
+    ];
+    if let Some((key, Some(span))) = others.into_iter().find(|(_, s)| s.is_some()) {
+        return Err(ctx.error(
+            span,
+            format!(
+                "'{key}' cannot be combined with gltf: the glTF camera sets the whole view (its node transform, yfov, znear, zfar)"
+            ),
+        ));
+    }
+    let selector = match value.get_ref() {
+        toml::Value::String(name) if !name.is_empty() => GltfCamera::Name(name.clone()),
+        toml::Value::Integer(i) if *i >= 0 => match usize::try_from(*i) {
+            Ok(i) => GltfCamera::Index(i),
+            Err(_) => return Err(ctx.error(value.span(), format!("camera index {i} is too large"))),
+        },
+        other => {
+            return Err(ctx.error(
+                value.span(),
+                format!(
+                    "gltf must be a camera name (a non-empty string) or index (an integer >= 0), got {other}"
+                ),
+            ));
+        }
+    };
+    Ok(Some(CameraChoice {
+        selector,
+        position: Some(crate::error::line_column(ctx.source, value.span().start)),
+    }))
 }
 
 fn camera(ctx: &Ctx<'_>, c: &CameraSection) -> Result<CameraSpec, SceneError> {
@@ -717,6 +783,11 @@ fn light(ctx: &Ctx<'_>, l: &LightSection) -> Result<LightSpec, SceneError> {
     {
         return Err(ctx.error(a.span(), "a directional light has no attenuation"));
     }
+    if kind == LightType::Directional
+        && let Some(r) = &l.range
+    {
+        return Err(ctx.error(r.span(), "a directional light has no range"));
+    }
     let position = l
         .position
         .as_ref()
@@ -742,6 +813,15 @@ fn light(ctx: &Ctx<'_>, l: &LightSection) -> Result<LightSpec, SceneError> {
             let [c, b, q] = *a.get_ref();
             Attenuation::new(c, b, q)
                 .map_err(|e| ctx.error(a.span(), format!("attenuation: {e}")))?
+        }
+    };
+    let attenuation = match &l.range {
+        None => attenuation,
+        Some(r) => {
+            let range = *r.get_ref();
+            attenuation
+                .with_range(range)
+                .map_err(|e| ctx.error(r.span(), e.to_string()))?
         }
     };
     let inner = l

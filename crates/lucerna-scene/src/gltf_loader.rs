@@ -40,15 +40,20 @@
 //! Point and spot lights fall off with the inverse square of distance, as
 //! the extension defines: attenuation `(a, b, c) = (1e-4, 0, 1)` in the
 //! file's units (the small `a` keeps the factor finite at distance 0).
-//! `range` has no counterpart (lucerna's attenuation has no cut-off) and is
-//! ignored with a note. Spot `innerConeAngle` and `outerConeAngle` are the
+//! `range` becomes [`lucerna_reflection::Attenuation::with_range`]: the
+//! extension's window `clamp(1 − (d/range)⁴, 0, 1)` times the falloff, so
+//! nothing is lit at or beyond the range. Spot `innerConeAngle` and `outerConeAngle` are the
 //! cone half-angles of [`lucerna_reflection::LightKind::Spot`] as they are.
 //! Lights shine along the node's −z axis.
 //!
 //! ## Cameras
 //! Perspective cameras: eye at the node origin, looking along its −z axis,
 //! its +y up; `yfov` → field of view, `znear`, `zfar` (infinite: 10⁴ ×
-//! `znear`). Orthographic cameras are skipped with a note.
+//! `znear`), the distances scaled with the node. The file's `aspectRatio`
+//! is not used: the aspect comes from the image. Orthographic cameras are
+//! skipped with a note (and selecting one is an error). A scene selects a
+//! camera with `[camera] gltf = "NAME"` or `gltf = INDEX` (the index in the
+//! file's `cameras` list).
 
 use std::collections::HashMap;
 use std::f32::consts::{FRAC_PI_2, PI};
@@ -279,39 +284,26 @@ impl Loader<'_> {
             }
         }
         if let Some(camera) = node.camera() {
-            match camera.projection() {
+            let name = camera
+                .name()
+                .map_or_else(|| format!("camera {}", camera.index()), str::to_owned);
+            let placed = match camera.projection() {
                 gltf::camera::Projection::Perspective(p) => {
-                    let eye = world.transform_point3(Vec3::ZERO);
-                    let forward = world.transform_vector3(Vec3::NEG_Z);
-                    let scale = forward.length();
-                    let up = world.transform_vector3(Vec3::Y).normalize_or(Vec3::Y);
-                    let near = p.znear() * scale;
-                    let far = p.zfar().map_or(near * 1.0e4, |f| f * scale);
-                    if eye.is_finite() && scale > 0.0 && near > 0.0 && far > near {
-                        self.model.cameras.push(NamedCamera {
-                            name: camera.name().map_or_else(
-                                || format!("camera {}", camera.index()),
-                                str::to_owned,
-                            ),
-                            camera: Camera {
-                                eye,
-                                target: eye + forward / scale,
-                                up,
-                                fov_y_degrees: p.yfov().to_degrees(),
-                                near,
-                                far,
-                            },
-                        });
-                    }
+                    perspective_camera(world, p.yfov(), p.znear(), p.zfar())
                 }
                 gltf::camera::Projection::Orthographic(_) => {
                     self.note(format!(
-                        "{}: orthographic camera '{}' skipped (only perspective cameras are supported)",
+                        "{}: orthographic camera '{name}' skipped (only perspective cameras are supported)",
                         file.display(),
-                        camera.name().unwrap_or("unnamed")
                     ));
+                    Err("orthographic; only perspective cameras are supported".to_owned())
                 }
-            }
+            };
+            self.model.cameras.push(NamedCamera {
+                index: camera.index(),
+                name,
+                camera: placed,
+            });
         }
         if let Some(light) = node.light() {
             self.light(&light, world)?;
@@ -336,13 +328,11 @@ impl Loader<'_> {
         let position = world.transform_point3(Vec3::ZERO);
         let direction = world.transform_vector3(Vec3::NEG_Z);
         let inverse_square = Attenuation::new(1.0e-4, 0.0, 1.0)
+            .and_then(|a| match light.range() {
+                Some(range) => a.with_range(range),
+                None => Ok(a),
+            })
             .map_err(|e| SceneError::new(file, format!("light '{name}': {e}")))?;
-        if light.range().is_some() {
-            self.note(format!(
-                "{}: light range ignored for '{name}' (inverse-square falloff without cut-off)",
-                file.display()
-            ));
-        }
         let kind = match light.kind() {
             Kind::Directional => LightKind::Directional { direction },
             Kind::Point => LightKind::Point {
@@ -513,6 +503,46 @@ fn triangle_list(list: &[u32], mode: Mode) -> Vec<[u32; 3]> {
             .collect(),
         _ => list.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
     }
+}
+
+/// A perspective camera on a node with model-space transform `world`: eye
+/// at the node origin, looking along its −z axis, its +y up; `znear` and
+/// `zfar` scaled with the node (infinite `zfar`: 10⁴ × `znear`).
+fn perspective_camera(
+    world: Mat4,
+    yfov: f32,
+    znear: f32,
+    zfar: Option<f32>,
+) -> Result<Camera, String> {
+    let eye = world.transform_point3(Vec3::ZERO);
+    let forward = world.transform_vector3(Vec3::NEG_Z);
+    let scale = forward.length();
+    let up = world.transform_vector3(Vec3::Y).normalize_or(Vec3::Y);
+    let near = znear * scale;
+    let far = zfar.map_or(near * 1.0e4, |f| f * scale);
+    let fov_y_degrees = yfov.to_degrees();
+    if !(eye.is_finite() && scale.is_finite() && scale > 0.0) {
+        return Err("degenerate node transform".to_owned());
+    }
+    if !(fov_y_degrees.is_finite() && fov_y_degrees > 0.0 && fov_y_degrees < 180.0) {
+        return Err(format!(
+            "yfov {yfov} must lie strictly between 0 and pi radians"
+        ));
+    }
+    if !(near.is_finite() && near > 0.0 && far.is_finite() && far > near) {
+        return Err(format!(
+            "znear {znear} and zfar {} must satisfy 0 < znear < zfar",
+            zfar.map_or("(infinite)".to_owned(), |f| f.to_string())
+        ));
+    }
+    Ok(Camera {
+        eye,
+        target: eye + forward / scale,
+        up,
+        fov_y_degrees,
+        near,
+        far,
+    })
 }
 
 #[derive(Clone, Copy)]
@@ -871,9 +901,12 @@ fn validate_light(light: &Value) -> Result<(), String> {
         return Err(format!("intensity {intensity} is negative"));
     }
     if let Some(range) = number(light, "range")?
-        && range <= 0.0
+        && !(range > 0.0 && range <= f64::from(f32::MAX))
     {
-        return Err(format!("range {range} is not positive"));
+        return Err(format!(
+            "range {range} must be positive and at most {:e}",
+            f32::MAX
+        ));
     }
     if let Some(color) = light.get("color") {
         let ok = color.as_array().is_some_and(|c| {

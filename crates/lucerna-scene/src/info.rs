@@ -79,6 +79,9 @@ pub struct LightInfo {
 /// A named camera of a [`ModelInfo`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct CameraInfo {
+    /// Its index in the file's camera list (what `[camera] gltf = INDEX`
+    /// and `--camera INDEX` select; 0 for a scene's own camera).
+    pub index: usize,
     /// The file's name for it.
     pub name: String,
     /// The camera.
@@ -156,9 +159,12 @@ pub(crate) fn from_model(file: &Path, model: &LoadedModel) -> ModelInfo {
         cameras: model
             .cameras
             .iter()
-            .map(|c| CameraInfo {
-                name: c.name.clone(),
-                camera: c.camera,
+            .filter_map(|c| {
+                Some(CameraInfo {
+                    index: c.index,
+                    name: c.name.clone(),
+                    camera: *c.camera.as_ref().ok()?,
+                })
             })
             .collect(),
         notes: model.notes.clone(),
@@ -213,6 +219,7 @@ pub(crate) fn from_scene(file: &Path, loaded: &LoadedScene) -> ModelInfo {
             .camera
             .iter()
             .map(|c| CameraInfo {
+                index: 0,
                 name: "camera".to_owned(),
                 camera: *c,
             })

@@ -11,7 +11,8 @@
 //! textures (a textured material uses its colour factor, and a note says
 //! so).
 //!
-//! Entry points: [`load`] (a `.toml` scene or a model alone), [`load_toml_str`],
+//! Entry points: [`load`] (a `.toml` scene or a model alone), [`load_with`]
+//! (the same, e.g. through a glTF camera: [`LoadOptions`]), [`load_toml_str`],
 //! [`demo`] (the built-in demo scene) and [`inspect`] (what `lucerna info`
 //! prints).
 //!
@@ -35,6 +36,8 @@
 //! fov_y = 45               # degrees, vertical
 //! near = 0.1               # absent: half the distance from the eye to the bounding sphere
 //! far = 100                # absent: 1.5 × the distance to the far side of the bounding sphere
+//! # or, instead of all of the above, one of a glTF model's own cameras:
+//! # gltf = "Main"          # its name, or gltf = 0: its index in the file's cameras list
 //!
 //! [shading]
 //! method = "phong"         # "flat" | "gouraud" | "phong"
@@ -73,6 +76,7 @@
 //! diffuse = [1, 1, 1]      # Ld
 //! specular = [1, 1, 1]     # Ls; absent: = diffuse
 //! attenuation = [1, 0, 0]  # point, spot: 1 / (a + b·d + c·d²), a > 0
+//! range = 10               # point, spot; absent: no cut-off. × clamp(1 − (d/range)⁴, 0, 1)
 //! inner_angle = 15         # spot: fully lit half-angle, degrees
 //! outer_angle = 25         # spot: cut-off half-angle, degrees, at most 90
 //! ```
@@ -100,6 +104,7 @@
 #![forbid(unsafe_code)]
 
 mod builtin;
+mod camera;
 mod deps;
 mod error;
 mod format;
@@ -116,12 +121,14 @@ use lucerna_mesh::{Aabb, Mesh, NormalOptions};
 use lucerna_reflection::{Light, LightKind, Material};
 use lucerna_shading::{Camera, DEFAULT_FOV_Y_DEGREES, Object, RenderOptions, Scene};
 
+pub use camera::GltfCamera;
 pub use deps::referenced_files;
 pub use error::SceneError;
 pub use info::{CameraInfo, LightInfo, MaterialInfo, ModelInfo, ObjectInfo};
 
 use format::{
-    CameraSpec, LightSpec, LightType, MaterialOverride, ModelSource, NormalSource, SceneSpec,
+    CameraChoice, CameraSpec, LightSpec, LightType, MaterialOverride, ModelSource, NormalSource,
+    SceneSpec,
 };
 use model::{LoadedModel, bounds_of, fit_matrix, make_material, transform_light};
 
@@ -163,6 +170,15 @@ pub struct LoadStats {
     pub normals_ms: f64,
 }
 
+/// Choices made when loading, on top of what the file says (the command
+/// line's `--camera`).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Look through this camera of the (first) glTF model, in place of the
+    /// scene's `[camera]` or the fitted camera.
+    pub camera: Option<GltfCamera>,
+}
+
 /// Loads a `.toml` scene, or a model alone (`.obj`, `.gltf`, `.glb`, or
 /// `builtin:<shape>`) with a fitted camera, the default lights and
 /// `fit = true`.
@@ -171,25 +187,40 @@ pub struct LoadStats {
 /// A [`SceneError`] naming the file (and line and column where known): a
 /// missing or unreadable file, an unknown extension, malformed TOML, OBJ,
 /// MTL or glTF, indices out of range, non-finite data, an image over
-/// [`MAX_IMAGE_SIZE`].
+/// [`MAX_IMAGE_SIZE`], a `[camera] gltf` camera the file does not have.
 pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
+    load_with(path, &LoadOptions::default())
+}
+
+/// [`load`] with [`LoadOptions`]: e.g. a glTF model alone seen through one
+/// of its own cameras.
+///
+/// # Errors
+/// As [`load`]; and when `options.camera` names a camera the glTF model
+/// does not have (the message lists those it has), or the scene has no
+/// glTF model.
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<LoadedScene, SceneError> {
     let start = Instant::now();
-    if let Some(source) = builtin_source(path)? {
-        return build(SceneSpec::for_model(source), path, start);
-    }
-    match extension(path).as_str() {
-        "toml" => {
-            let text = read_text(path)?;
-            let spec = format::parse_scene(&text, path)?;
-            build(spec, path, start)
+    let mut spec = if let Some(source) = builtin_source(path)? {
+        SceneSpec::for_model(source)
+    } else {
+        match extension(path).as_str() {
+            "toml" => {
+                let text = read_text(path)?;
+                format::parse_scene(&text, path)?
+            }
+            "obj" | "gltf" | "glb" => SceneSpec::for_model(ModelSource::File(path.to_path_buf())),
+            other => return Err(unsupported(path, other)),
         }
-        "obj" | "gltf" | "glb" => build(
-            SceneSpec::for_model(ModelSource::File(path.to_path_buf())),
-            path,
-            start,
-        ),
-        other => Err(unsupported(path, other)),
+    };
+    if let Some(selector) = &options.camera {
+        spec.camera = None;
+        spec.gltf_camera = Some(CameraChoice {
+            selector: selector.clone(),
+            position: None,
+        });
     }
+    build(spec, path, start)
 }
 
 /// Loads a TOML scene from `source`. `origin` is the path used in messages
@@ -496,6 +527,7 @@ fn build(spec: SceneSpec, origin: &Path, start: Instant) -> Result<LoadedScene, 
     let mut notes = Vec::new();
     let mut normals_time = Duration::ZERO;
     let mut computed = 0;
+    let mut gltf_camera = None;
     for object_spec in &spec.objects {
         let model = load_source(&object_spec.source, origin, object_spec.position)?;
         let model_file: PathBuf = match &object_spec.source {
@@ -508,6 +540,17 @@ fn build(spec: SceneSpec, origin: &Path, start: Instant) -> Result<LoadedScene, 
             Mat4::IDENTITY
         };
         let world_from_model = object_spec.transform * fit;
+        if let Some(choice) = &spec.gltf_camera
+            && gltf_camera.is_none()
+            && matches!(&object_spec.source, ModelSource::File(p) if matches!(extension(p).as_str(), "gltf" | "glb"))
+        {
+            gltf_camera = Some(camera::select(
+                &model_file,
+                &model.cameras,
+                &choice.selector,
+                world_from_model,
+            )?);
+        }
         let single = model.objects.len() == 1;
         for part in model.objects {
             let name = match (&object_spec.name, single) {
@@ -548,7 +591,20 @@ fn build(spec: SceneSpec, origin: &Path, start: Instant) -> Result<LoadedScene, 
 
     let bounds = bounds_of(objects.iter().map(|o| (&o.mesh, o.world_from_object)));
     let aspect = spec.options.width as f32 / spec.options.height as f32;
-    let camera = resolve_camera(spec.camera.as_ref(), bounds, aspect);
+    let camera = match (&spec.gltf_camera, gltf_camera) {
+        (None, _) => resolve_camera(spec.camera.as_ref(), bounds, aspect),
+        (Some(_), Some(camera)) => camera,
+        (Some(choice), None) => {
+            let problem = format!(
+                "camera {} selected, but the scene has no glTF model (cameras come from .gltf and .glb files)",
+                choice.selector
+            );
+            return Err(match choice.position {
+                Some((line, column)) => SceneError::at(origin, line, column, problem),
+                None => SceneError::new(origin, problem),
+            });
+        }
+    };
 
     let lights = if !spec.lights.is_empty() {
         if !model_lights.is_empty() {

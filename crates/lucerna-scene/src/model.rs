@@ -35,13 +35,16 @@ pub(crate) struct NamedLight {
     pub light: Light,
 }
 
-/// A camera with the name the file gave it.
+/// A camera of the file, as placed by one node of the drawn scene.
 #[derive(Clone, Debug)]
 pub(crate) struct NamedCamera {
-    /// Name for `info`.
+    /// Its index in the file's camera list (glTF `cameras`).
+    pub index: usize,
+    /// The file's name for it (`camera <index>` when it has none).
     pub name: String,
-    /// The camera in model space.
-    pub camera: Camera,
+    /// The camera in model space, or why it cannot be used (e.g. an
+    /// orthographic projection).
+    pub camera: Result<Camera, String>,
 }
 
 /// A material as the file defines it, for `info`.
@@ -112,8 +115,8 @@ pub(crate) fn fit_matrix(bounds: Aabb) -> Mat4 {
 /// `light` moved by `matrix` (positions as points, directions as vectors,
 /// renormalised). Distance attenuation is rescaled by the matrix's mean
 /// scale `k` (the cube root of its determinant): `(a, b, c)` becomes
-/// `(a, b/k, c/k²)`, so a light lights its model the same after `fit` or
-/// `scale`. `None` when the matrix collapses a direction to zero.
+/// `(a, b/k, c/k²)` and a range `r` becomes `r·k`, so a light lights its
+/// model the same after `fit` or `scale`. `None` when the matrix collapses a direction to zero.
 pub(crate) fn transform_light(light: &Light, matrix: Mat4) -> Option<Light> {
     if matrix == Mat4::IDENTITY {
         return Some(*light);
@@ -121,7 +124,12 @@ pub(crate) fn transform_light(light: &Light, matrix: Mat4) -> Option<Light> {
     let k = glam::Mat3::from_mat4(matrix).determinant().abs().cbrt();
     let rescale = |a: Attenuation| {
         if k.is_finite() && k > 0.0 {
-            Attenuation::new(a.constant(), a.linear() / k, a.quadratic() / (k * k)).unwrap_or(a)
+            Attenuation::new(a.constant(), a.linear() / k, a.quadratic() / (k * k))
+                .and_then(|scaled| match a.range() {
+                    Some(range) => scaled.with_range(range * k),
+                    None => Ok(scaled),
+                })
+                .unwrap_or(a)
         } else {
             a
         }

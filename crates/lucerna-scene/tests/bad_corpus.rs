@@ -87,7 +87,26 @@ const ERRORS: &[(&str, &str)] = &[
         "unknown-method.toml",
         ":2:10: unknown variant `toon`, expected one of `flat`, `gouraud`, `phong`, `adaptive`",
     ),
+    // Known gap (for lucerna-scene): the message does not name the missing
+    // buffer file (`gone.bin`).
+    (
+        "missing-buffer.gltf",
+        ": glTF buffer: No such file or directory (os error 2)",
+    ),
+    // Known gap (for lucerna-scene): a .glb whose magic is not `glTF` is
+    // parsed as glTF JSON; "not a GLB file" would be clearer.
+    ("bad-magic.glb", ":1:1: malformed glTF JSON: expected value"),
+    ("empty.obj", ": the OBJ file has no faces"),
+    ("not-utf8.toml", ": not UTF-8 text (byte 21)"),
 ];
+
+/// Corpus files whose error is in a file they refer to: (the file given,
+/// the file the error names, the problem).
+const REFERRED_ERRORS: &[(&str, &str, &str)] = &[(
+    "malformed-mtl.obj",
+    "malformed.mtl",
+    ":2:6: malformed MTL: Kd value 'zero' is not a finite number",
+)];
 
 /// Corpus files that load with a warning note and the default material.
 const WARNINGS: &[(&str, &str)] = &[
@@ -114,6 +133,23 @@ fn every_bad_file_gives_its_documented_error() {
         assert!(path.is_file(), "{} is missing", path.display());
         let expected = format!("{}{problem}", path.display());
         assert_eq!(load_message(&path), expected, "{name}");
+    }
+}
+
+#[test]
+fn an_error_in_a_referred_file_names_that_file() {
+    for (name, named, problem) in REFERRED_ERRORS {
+        let path = bad(name);
+        let result = std::panic::catch_unwind(|| load(&path));
+        let Ok(Err(e)) = result else {
+            panic!("{name}: loaded or panicked");
+        };
+        assert_eq!(e.file(), bad(named), "{name}");
+        assert_eq!(
+            e.to_string(),
+            format!("{}{problem}", bad(named).display()),
+            "{name}"
+        );
     }
 }
 
@@ -173,6 +209,7 @@ fn every_corpus_file_is_listed_and_documented() {
         .iter()
         .chain(WARNINGS)
         .map(|(n, _)| *n)
+        .chain(REFERRED_ERRORS.iter().flat_map(|(n, m, _)| [*n, *m]))
         .chain(["missing-texture.mtl", "missing-model.toml"])
         .collect();
     listed.sort_unstable();

@@ -425,3 +425,22 @@ fn weld_false_keeps_the_files_connectivity() {
     assert!((worst_normal_deviation(&scene(true)) - 45.0).abs() < 1.0e-2);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn obj_lists_its_material_library_and_textures() {
+    let files = lucerna_scene::referenced_files(&model("obj-cube-mcguire/cube.obj"));
+    let names: Vec<String> = files
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["cube.obj", "default.mtl", "default.png"]);
+}
+
+#[test]
+fn gltf_lists_external_buffers_but_not_data_uris() {
+    let separate = lucerna_scene::referenced_files(&model("gltf-Box/glTF/Box.gltf"));
+    assert_eq!(separate.len(), 2, "{separate:?}");
+    assert!(separate[1].ends_with("Box0.bin"));
+    let embedded = lucerna_scene::referenced_files(&model("gltf-Box/glTF-Embedded/Box.gltf"));
+    assert_eq!(embedded.len(), 1, "{embedded:?}");
+}

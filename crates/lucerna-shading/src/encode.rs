@@ -11,7 +11,7 @@
 
 use std::sync::LazyLock;
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// How linear colour becomes output codes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -42,6 +42,38 @@ impl Encoding {
             Encoding::Srgb => [srgb8(color.x), srgb8(color.y), srgb8(color.z), 255],
             Encoding::Linear => [linear8(color.x), linear8(color.y), linear8(color.z), 255],
         }
+    }
+
+    /// [`encode_rgba8`](Self::encode_rgba8) for eight colours at once, given
+    /// channel by channel (`rgb[c][k]` is channel `c` of colour `k`): the
+    /// same codes, with the transfer curve chosen once and the linear
+    /// encoding four lanes per instruction.
+    #[inline(always)]
+    #[must_use]
+    pub fn encode_rgba8_x8(self, rgb: &[[f32; 8]; 3]) -> [[u8; 4]; 8] {
+        let mut codes = [[0u8; 8]; 3];
+        match self {
+            Encoding::Srgb => {
+                for (code, channel) in codes.iter_mut().zip(rgb) {
+                    for k in 0..8 {
+                        code[k] = srgb8(channel[k]);
+                    }
+                }
+            }
+            Encoding::Linear => {
+                for (code, channel) in codes.iter_mut().zip(rgb) {
+                    for half in 0..2 {
+                        let lanes = linear8_x4(Vec4::from_slice(&channel[half * 4..half * 4 + 4]));
+                        code[half * 4..half * 4 + 4].copy_from_slice(&lanes);
+                    }
+                }
+            }
+        }
+        let mut out = [[0u8; 4]; 8];
+        for k in 0..8 {
+            out[k] = [codes[0][k], codes[1][k], codes[2][k], 255];
+        }
+        out
     }
 
     /// Encodes one linear channel to 16 bits: `round(65535 · f(c))` with the
@@ -108,6 +140,24 @@ pub fn srgb8_reference(c: f32) -> u8 {
 pub fn linear8(c: f32) -> u8 {
     // `as u8` saturates and maps NaN to 0; +0.5 then truncation rounds half up.
     (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+/// [`linear8`] on four lanes: the same codes (NaN → 0 included). The sum
+/// `c · 255 + 0.5` lies in [0.5, 255.5], where truncation is `as u8`.
+#[inline(always)]
+fn linear8_x4(c: Vec4) -> [u8; 4] {
+    let not_nan = c.cmpeq(c);
+    let clamped = c.max(Vec4::ZERO).min(Vec4::ONE);
+    let v = Vec4::select(not_nan, clamped * 255.0 + 0.5, Vec4::ZERO);
+    // floor(v) without a saturating cast per lane: adding and subtracting
+    // 2^23 rounds to the nearest integer (exact for 0 <= v < 2^23), one
+    // less where that rounded up; the integer t then sits in the low
+    // mantissa bits of t + 2^23.
+    const MAGIC: f32 = 8_388_608.0;
+    let rounded = (v + MAGIC) - MAGIC;
+    let floor = rounded - Vec4::select(rounded.cmpgt(v), Vec4::ONE, Vec4::ZERO);
+    let bits = (floor + MAGIC).to_array().map(f32::to_bits);
+    [bits[0] as u8, bits[1] as u8, bits[2] as u8, bits[3] as u8]
 }
 
 const LUT_BUCKETS: usize = 4096;
@@ -234,6 +284,54 @@ mod tests {
         for code in 0..=255u8 {
             let linear = linear_from_srgb(f64::from(code) / 255.0) as f32;
             assert_eq!(srgb8(linear), code);
+        }
+    }
+
+    #[test]
+    fn eight_lane_encoding_matches_one_by_one() {
+        let mut values: Vec<f32> = (0..=4096).map(|i| i as f32 / 4096.0).collect();
+        values.extend([
+            f32::NAN,
+            -0.0,
+            -1.0,
+            1.5,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.5 / 255.0,
+            (0.5f32 / 255.0).next_down(),
+            1.0f32.next_down(),
+        ]);
+        values.extend(
+            SRGB.threshold
+                .iter()
+                .take(255)
+                .flat_map(|&t| [t, t.next_down()]),
+        );
+        // Linear code boundaries: c · 255 + 0.5 at and around each integer.
+        for k in 0..=255 {
+            let c = (k as f32 - 0.5) / 255.0;
+            values.extend([c.next_down().next_down(), c.next_down(), c, c.next_up()]);
+            values.push(k as f32 / 255.0);
+        }
+        for encoding in [Encoding::Srgb, Encoding::Linear] {
+            for chunk in values.chunks(8) {
+                let mut rgb = [[0.25f32; 8]; 3];
+                for (k, &v) in chunk.iter().enumerate() {
+                    rgb[0][k] = v;
+                    rgb[1][k] = 1.0 - v;
+                    rgb[2][k] = v * 0.5;
+                }
+                let lanes = encoding.encode_rgba8_x8(&rgb);
+                for k in 0..8 {
+                    let one = encoding.encode_rgba8(Vec3::new(rgb[0][k], rgb[1][k], rgb[2][k]));
+                    assert_eq!(
+                        lanes[k],
+                        one,
+                        "{encoding} lane {k}: {:?}",
+                        rgb.map(|c| c[k])
+                    );
+                }
+            }
         }
     }
 

@@ -16,13 +16,13 @@ use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Instant;
 
-use glam::{Mat3, Mat4, Vec3, Vec4};
+use glam::{BVec4A, Mat3, Mat4, Vec3, Vec4};
 use lucerna_mesh::{Aabb, Weighting};
 use lucerna_raster::{
-    Buffer2d, ClipVertex, Fragment, FragmentShader, Interpolation, RasterConfig, Rasterizer,
-    Visible,
+    Buffer2d, ClipVertex, Fragment, FragmentRow, FragmentShader, Interpolation, ROW_LANES,
+    RasterConfig, Rasterizer, Resolve, Visible,
 };
-use lucerna_reflection::{Light, Material, Specular, shade};
+use lucerna_reflection::{Light, Material, Specular, Vec3x4, shade, shade_x4};
 use rayon::prelude::*;
 
 use crate::{Camera, Encoding, FlatNormal, Frame, Method, RenderOptions, Scene, StageTimings};
@@ -267,6 +267,16 @@ pub(crate) trait PixelSink: Sync {
     type Pixel: Copy + Send + Sync;
     type Cell: Send + Sync;
     fn pixel(&self, color: Vec3) -> Self::Pixel;
+    /// [`pixel`](Self::pixel) of eight colours given channel by channel
+    /// (`rgb[c][k]`: channel `c` of colour `k`); the same pixels.
+    #[inline(always)]
+    fn pixels_x8(&self, rgb: &[[f32; ROW_LANES]; 3]) -> [Self::Pixel; ROW_LANES] {
+        let mut pixels = [self.pixel(Vec3::ZERO); ROW_LANES];
+        for (k, p) in pixels.iter_mut().enumerate() {
+            *p = self.pixel(Vec3::new(rgb[0][k], rgb[1][k], rgb[2][k]));
+        }
+        pixels
+    }
     fn new_cell() -> Self::Cell;
     /// A target of the right size whose contents the draw call overwrites.
     fn uninitialised_target(width: u32, height: u32) -> Buffer2d<Self::Pixel>;
@@ -284,6 +294,11 @@ impl PixelSink for Encoded {
     #[inline(always)]
     fn pixel(&self, color: Vec3) -> [u8; 4] {
         self.0.encode_rgba8(color)
+    }
+
+    #[inline(always)]
+    fn pixels_x8(&self, rgb: &[[f32; ROW_LANES]; 3]) -> [[u8; 4]; ROW_LANES] {
+        self.0.encode_rgba8_x8(rgb)
     }
 
     fn new_cell() -> AtomicU32 {
@@ -321,6 +336,56 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
     fn shade(&self, fragment: &Fragment<Vec3>) -> Option<S::Pixel> {
         Some(self.0.pixel(fragment.varying))
     }
+
+    /// Eight lanes at once: the colour interpolated channel by channel as
+    /// arrays (the operations of `Vec3::weighted_sum`, in the same order, so
+    /// the same bits as [`shade`](Self::shade)), then encoded.
+    #[inline(always)]
+    fn shade_row(&self, row: &FragmentRow<Vec3>, out: &mut [S::Pixel]) -> u8 {
+        let Some((v, w)) = row.interpolation() else {
+            let pixel = self.0.pixel(row.varying(0));
+            return fill_lanes(row.mask, pixel, out);
+        };
+        // Explicit loops: `array::from_fn` does not always inline its closure.
+        let mut rgb = [[0.0f32; ROW_LANES]; 3];
+        for (c, channel) in rgb.iter_mut().enumerate() {
+            let (a, b, d) = (v[0][c], v[1][c], v[2][c]);
+            for k in 0..ROW_LANES {
+                channel[k] = a * w[0][k] + b * w[1][k] + d * w[2][k];
+            }
+        }
+        store_lanes(row.mask, &self.0.pixels_x8(&rgb), out)
+    }
+}
+
+/// Writes `pixels[k]` to `out[k]` for the lanes in `mask`; returns `mask`.
+#[inline(always)]
+fn store_lanes<P: Copy>(mask: u8, pixels: &[P; ROW_LANES], out: &mut [P]) -> u8 {
+    if mask == 0xff && out.len() >= ROW_LANES {
+        out[..ROW_LANES].copy_from_slice(pixels);
+    } else {
+        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+            if mask & (1 << k) != 0 {
+                *slot = pixels[k];
+            }
+        }
+    }
+    mask
+}
+
+/// Writes `pixel` to `out[k]` for the lanes in `mask`; returns `mask`.
+#[inline(always)]
+fn fill_lanes<P: Copy>(mask: u8, pixel: P, out: &mut [P]) -> u8 {
+    if mask == 0xff && out.len() >= ROW_LANES {
+        out[..ROW_LANES].fill(pixel);
+    } else {
+        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+            if mask & (1 << k) != 0 {
+                *slot = pixel;
+            }
+        }
+    }
+    mask
 }
 
 /// Flat's fragment stage: the face's cached pixel (lit on first use). A
@@ -342,6 +407,41 @@ impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
             self.sink
                 .cached(cell, || self.context.face_color(fragment.triangle, back)),
         )
+    }
+
+    /// One face, one pixel: looked up once for the whole row.
+    #[inline(always)]
+    fn shade_row(&self, row: &FragmentRow<()>, out: &mut [S::Pixel]) -> u8 {
+        let back = self.context.two_sided && !row.front_facing;
+        let cell = &self.cells[row.triangle as usize * self.sides + usize::from(back)];
+        let pixel = self
+            .sink
+            .cached(cell, || self.context.face_color(row.triangle, back));
+        fill_lanes(row.mask, pixel, out)
+    }
+}
+
+/// Phong's resolve stage: every visible pixel lit once, four per
+/// [`shade_x4`] call.
+struct PhongResolve<'a, 'g, 'x, S> {
+    context: &'a ShadeContext<'g, 'x>,
+    sink: &'a S,
+}
+
+impl<S: PixelSink> Resolve<S::Pixel> for PhongResolve<'_, '_, '_, S> {
+    #[inline(always)]
+    fn resolve(&self, _x: u32, _y: u32, visible: &Visible) -> S::Pixel {
+        self.sink.pixel(self.context.pixel_color(visible))
+    }
+
+    #[inline(always)]
+    fn resolve_x4(&self, _x: u32, _y: u32, visible: &[Option<Visible>; 4], out: &mut [S::Pixel]) {
+        let colors = self.context.pixel_colors_x4(visible);
+        for (k, slot) in out.iter_mut().enumerate().take(4) {
+            if visible[k].is_some() {
+                *slot = self.sink.pixel(colors[k]);
+            }
+        }
     }
 }
 
@@ -599,6 +699,18 @@ impl ShadeContext<'_, '_> {
     /// interpolated position.
     #[inline(always)]
     pub(crate) fn pixel_color(&self, visible: &Visible) -> Vec3 {
+        let (position, normal) = self.surface_point(visible);
+        self.lit(
+            self.geometry.material_of_triangle(visible.triangle),
+            position,
+            normal,
+        )
+    }
+
+    /// Phong's lighting inputs at a visible pixel: the interpolated position
+    /// and the interpolated (renormalised, two-sided: flipped) normal.
+    #[inline(always)]
+    fn surface_point(&self, visible: &Visible) -> (Vec3, Vec3) {
         let g = self.geometry;
         let [a, b, c] = g.triangles[visible.triangle as usize].map(|i| i as usize);
         let w = visible.barycentric;
@@ -612,7 +724,113 @@ impl ShadeContext<'_, '_> {
         if self.two_sided && !visible.front_facing {
             normal = -normal;
         }
-        self.lit(g.material_of_triangle(visible.triangle), position, normal)
+        (position, normal)
+    }
+
+    /// [`surface_point`](Self::surface_point) of four pixels in lanes, with
+    /// the same operations in the same order per lane (so the same bits);
+    /// `None` lanes repeat `first`.
+    #[inline(always)]
+    fn surface_points_x4(
+        &self,
+        visible: &[Option<Visible>; 4],
+        first: &Visible,
+    ) -> (Vec3x4, Vec3x4) {
+        let g = self.geometry;
+        // [vertex][component][lane] of positions and normals; [vertex][lane] weights.
+        let mut pos = [[[0.0f32; 4]; 3]; 3];
+        let mut nor = [[[0.0f32; 4]; 3]; 3];
+        let mut wts = [[0.0f32; 4]; 3];
+        let mut back = [false; 4];
+        for k in 0..4 {
+            let v = visible[k].as_ref().unwrap_or(first);
+            let tri = g.triangles[v.triangle as usize];
+            let w = v.barycentric.to_array();
+            for i in 0..3 {
+                let p = g.world_position[tri[i] as usize];
+                let n = g.world_normal[tri[i] as usize];
+                for c in 0..3 {
+                    pos[i][c][k] = p[c];
+                    nor[i][c][k] = n[c];
+                }
+                wts[i][k] = w[i];
+            }
+            back[k] = self.two_sided && !v.front_facing;
+        }
+        let w = wts.map(Vec4::from_array);
+        let blend = |a: &[[[f32; 4]; 3]; 3], c: usize| {
+            Vec4::from_array(a[0][c]) * w[0]
+                + Vec4::from_array(a[1][c]) * w[1]
+                + Vec4::from_array(a[2][c]) * w[2]
+        };
+        let position = Vec3x4 {
+            x: blend(&pos, 0),
+            y: blend(&pos, 1),
+            z: blend(&pos, 2),
+        };
+        let mut normal = Vec3x4 {
+            x: blend(&nor, 0),
+            y: blend(&nor, 1),
+            z: blend(&nor, 2),
+        };
+        if self.normals == NormalInterpolation::Renormalize {
+            // `Vec3::normalize_or_zero` per lane: the reciprocal of the
+            // square root of ((x·x + y·y) + z·z), kept when finite and > 0.
+            let dot = normal.x * normal.x + normal.y * normal.y + normal.z * normal.z;
+            let rcp = Vec4::ONE / dot.sqrt();
+            let keep = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
+            normal = Vec3x4 {
+                x: Vec4::select(keep, normal.x * rcp, Vec4::ZERO),
+                y: Vec4::select(keep, normal.y * rcp, Vec4::ZERO),
+                z: Vec4::select(keep, normal.z * rcp, Vec4::ZERO),
+            };
+        }
+        if back.contains(&true) {
+            let flip = BVec4A::from_array(back);
+            normal = Vec3x4 {
+                x: Vec4::select(flip, -normal.x, normal.x),
+                y: Vec4::select(flip, -normal.y, normal.y),
+                z: Vec4::select(flip, -normal.z, normal.z),
+            };
+        }
+        (position, normal)
+    }
+
+    /// [`pixel_color`](Self::pixel_color) of up to four pixels, lit four at
+    /// a time with [`shade_x4`] when their triangles share a material (lane
+    /// by lane otherwise): the same colours bit for bit. `None` lanes give
+    /// `Vec3::ZERO`.
+    #[inline(always)]
+    pub(crate) fn pixel_colors_x4(&self, visible: &[Option<Visible>; 4]) -> [Vec3; 4] {
+        let g = self.geometry;
+        let Some(first) = visible.iter().flatten().next() else {
+            return [Vec3::ZERO; 4];
+        };
+        let material = g.material_of_triangle(first.triangle);
+        let shared = visible
+            .iter()
+            .flatten()
+            .all(|v| std::ptr::eq(g.material_of_triangle(v.triangle), material));
+        if !shared {
+            return visible.map(|v| v.map_or(Vec3::ZERO, |v| self.pixel_color(&v)));
+        }
+        let (position, normal) = self.surface_points_x4(visible, first);
+        let lit = shade_x4(
+            material,
+            self.lights,
+            self.specular,
+            position,
+            normal,
+            self.eye,
+        )
+        .to_array();
+        let mut out = [Vec3::ZERO; 4];
+        for k in 0..4 {
+            if visible[k].is_some() {
+                out[k] = lit[k].clamp(Vec3::ZERO, Vec3::ONE);
+            }
+        }
+        out
     }
 
     /// Gouraud: every vertex lit once, front (and, two-sided, back) colour.
@@ -736,10 +954,13 @@ impl ShadeContext<'_, '_> {
             }
             Method::Phong => {
                 let start = Instant::now();
-                rasterizer.draw_deferred(
+                rasterizer.draw_deferred_x4(
                     &g.clip,
                     &g.triangles,
-                    &|_x: u32, _y: u32, visible: &Visible| sink.pixel(self.pixel_color(visible)),
+                    &PhongResolve {
+                        context: self,
+                        sink,
+                    },
                     clear,
                     &mut target,
                 );
@@ -757,5 +978,225 @@ impl ShadeContext<'_, '_> {
             }
         }
         target
+    }
+}
+
+#[cfg(test)]
+mod group_path_tests {
+    //! The shaders' row / four-lane overrides against the rasterizer's
+    //! per-pixel defaults: the same bytes.
+
+    use super::*;
+    use crate::bench_scenes::anchor_lights;
+    use crate::{Object, Scene};
+    use lucerna_mesh::shapes;
+    use lucerna_raster::CullMode;
+
+    /// Hides a stage's group methods, so the rasterizer's defaults call
+    /// `shade` / `resolve` pixel by pixel.
+    struct PerPixel<'a, T>(&'a T);
+
+    impl<V, P, T: FragmentShader<V, P>> FragmentShader<V, P> for PerPixel<'_, T> {
+        fn shade(&self, fragment: &Fragment<V>) -> Option<P> {
+            self.0.shade(fragment)
+        }
+    }
+
+    impl<P, T: Resolve<P>> Resolve<P> for PerPixel<'_, T> {
+        fn resolve(&self, x: u32, y: u32, visible: &Visible) -> P {
+            self.0.resolve(x, y, visible)
+        }
+    }
+
+    /// Two objects (two materials, one mirrored, so per-triangle materials
+    /// and mixed-material groups occur), seen with a near plane that cuts
+    /// the nearer one (clipped primitives).
+    fn scene() -> Scene {
+        let material = |kd: Vec3, shininess: f32| {
+            Material::new(
+                Vec3::splat(0.05),
+                kd,
+                Vec3::splat(0.6),
+                shininess,
+                Vec3::ZERO,
+            )
+            .unwrap()
+        };
+        Scene {
+            objects: vec![
+                Object {
+                    name: "a".into(),
+                    mesh: shapes::uv_sphere(1.0, 24, 12),
+                    material: material(Vec3::new(0.7, 0.5, 0.3), 64.0),
+                    world_from_object: Mat4::from_translation(Vec3::new(-0.4, 0.0, 0.0)),
+                },
+                Object {
+                    name: "b".into(),
+                    mesh: shapes::icosphere(0.8, 3),
+                    material: material(Vec3::new(0.2, 0.6, 0.8), 7.5),
+                    world_from_object: Mat4::from_translation(Vec3::new(0.7, 0.2, 1.6))
+                        * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)),
+                },
+            ],
+            lights: anchor_lights(),
+            camera: Some(Camera {
+                eye: Vec3::new(0.0, 0.0, 3.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                near: 0.9,
+                ..Camera::default()
+            }),
+        }
+    }
+
+    fn check<S: PixelSink>(sink: &S, two_sided: bool, cull: CullMode)
+    where
+        S::Pixel: PartialEq + std::fmt::Debug,
+    {
+        let scene = scene();
+        let (width, height) = (203, 131);
+        let camera = scene.camera.unwrap();
+        let geometry = Geometry::build(&scene, &camera, width as f32 / height as f32);
+        let context = ShadeContext {
+            geometry: &geometry,
+            lights: &scene.lights,
+            specular: Specular::default(),
+            eye: camera.eye,
+            two_sided,
+            flat_normal: FlatNormal::default(),
+            normals: NormalInterpolation::Renormalize,
+            tolerance_codes: 1.0,
+            encoding: Encoding::Linear,
+        };
+        let rasterizer = Rasterizer::new(RasterConfig {
+            cull,
+            ..RasterConfig::default()
+        });
+        let g = &geometry;
+        let clear = sink.pixel(Vec3::new(0.1, 0.2, 0.3));
+        let pair = |a: Buffer2d<S::Pixel>, b: Buffer2d<S::Pixel>, what: &str| {
+            let differ = a
+                .as_slice()
+                .iter()
+                .zip(b.as_slice())
+                .filter(|(x, y)| x != y)
+                .count();
+            assert_eq!(differ, 0, "{what}: {differ} pixels differ");
+            assert!(a.as_slice().iter().filter(|&&p| p != clear).count() > 5000);
+        };
+        let target = || Buffer2d::new(width, height, clear);
+
+        let colors = context.vertex_colors(false);
+        let vertices: Vec<ClipVertex<Vec3>> = g
+            .clip
+            .iter()
+            .zip(&colors)
+            .map(|(&position, &varying)| ClipVertex { position, varying })
+            .collect();
+        let gouraud = GouraudShader(sink);
+        let (mut a, mut b) = (target(), target());
+        rasterizer.draw(&vertices, &g.triangles, &gouraud, clear, &mut a);
+        rasterizer.draw(&vertices, &g.triangles, &PerPixel(&gouraud), clear, &mut b);
+        pair(a, b, "gouraud");
+
+        let sides = if two_sided { 2 } else { 1 };
+        let unit: Vec<ClipVertex<()>> = g
+            .clip
+            .iter()
+            .map(|&position| ClipVertex {
+                position,
+                varying: (),
+            })
+            .collect();
+        let cells_a: Vec<S::Cell> = (0..g.triangles.len() * sides)
+            .map(|_| S::new_cell())
+            .collect();
+        let cells_b: Vec<S::Cell> = (0..g.triangles.len() * sides)
+            .map(|_| S::new_cell())
+            .collect();
+        let flat = |cells| FlatShader {
+            context: &context,
+            sink,
+            cells,
+            sides,
+        };
+        let (mut a, mut b) = (target(), target());
+        rasterizer.draw(&unit, &g.triangles, &flat(&cells_a), clear, &mut a);
+        rasterizer.draw(
+            &unit,
+            &g.triangles,
+            &PerPixel(&flat(&cells_b)),
+            clear,
+            &mut b,
+        );
+        pair(a, b, "flat");
+
+        let phong = PhongResolve {
+            context: &context,
+            sink,
+        };
+        let (mut a, mut b) = (target(), target());
+        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &phong, clear, &mut a);
+        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &PerPixel(&phong), clear, &mut b);
+        pair(a, b, "phong");
+    }
+
+    #[test]
+    fn group_overrides_match_per_pixel_shading() {
+        for encoding in [Encoding::Srgb, Encoding::Linear] {
+            check(&Encoded(encoding), false, CullMode::None);
+            check(&Encoded(encoding), true, CullMode::None);
+        }
+        check(&Encoded(Encoding::Srgb), true, CullMode::Front);
+        check(&LinearSink, false, CullMode::Back);
+        check(&LinearSink, true, CullMode::None);
+    }
+
+    #[test]
+    fn a_lane_mix_up_is_caught() {
+        // Negative test: a Gouraud row that takes its lanes in the wrong
+        // order differs from the per-pixel path, so the comparison above
+        // can fail.
+        struct Reversed<'a, S>(GouraudShader<'a, S>);
+        impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for Reversed<'_, S> {
+            fn shade(&self, f: &Fragment<Vec3>) -> Option<S::Pixel> {
+                self.0.shade(f)
+            }
+            fn shade_row(&self, row: &FragmentRow<Vec3>, out: &mut [S::Pixel]) -> u8 {
+                let mut written = 0;
+                for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+                    if row.mask & (1 << k) != 0 {
+                        *slot = self.0.0.pixel(row.varying(ROW_LANES - 1 - k));
+                        written |= 1 << k;
+                    }
+                }
+                written
+            }
+        }
+        let sink = Encoded(Encoding::Linear);
+        let vertices = [
+            (Vec4::new(-0.9, -0.9, 0.0, 1.0), Vec3::X),
+            (Vec4::new(0.9, -0.9, 0.0, 1.0), Vec3::Y),
+            (Vec4::new(0.0, 0.9, 0.0, 1.0), Vec3::Z),
+        ]
+        .map(|(position, varying)| ClipVertex { position, varying });
+        let rasterizer = Rasterizer::new(RasterConfig::default());
+        let mut a = Buffer2d::new(64, 64, [0u8; 4]);
+        let mut b = a.clone();
+        rasterizer.draw(
+            &vertices,
+            &[[0, 1, 2]],
+            &GouraudShader(&sink),
+            [0; 4],
+            &mut a,
+        );
+        rasterizer.draw(
+            &vertices,
+            &[[0, 1, 2]],
+            &Reversed(GouraudShader(&sink)),
+            [0; 4],
+            &mut b,
+        );
+        assert_ne!(a, b);
     }
 }

@@ -23,16 +23,32 @@ fn material() -> Material {
     .unwrap()
 }
 
+/// An object of the test material.
+fn object(name: &str, mesh: Mesh, world_from_object: Mat4) -> Object {
+    Object {
+        name: name.into(),
+        mesh,
+        material: material(),
+        world_from_object,
+    }
+}
+
 fn scene_of(mesh: Mesh, camera: Option<Camera>, lights: Vec<Light>) -> Scene {
     Scene {
-        objects: vec![Object {
-            name: "test".into(),
-            mesh,
-            material: material(),
-            world_from_object: Mat4::IDENTITY,
-        }],
+        objects: vec![object("test", mesh, Mat4::IDENTITY)],
         lights,
         camera,
+    }
+}
+
+/// Below the y = 0 plane, looking up at the origin (the tests that see a
+/// plane's back).
+fn camera_below() -> Camera {
+    Camera {
+        eye: Vec3::new(0.0, -3.0, 0.5),
+        target: Vec3::ZERO,
+        up: Vec3::Z,
+        ..Camera::default()
     }
 }
 
@@ -389,27 +405,16 @@ fn two_sided_lighting_changes_only_back_faces() {
     // lit from below.
     let sphere = shapes::uv_sphere(0.4, 16, 8);
     let plane = shapes::plane(4.0, 2);
-    let camera = Camera {
-        eye: Vec3::new(0.0, -3.0, 0.5),
-        target: Vec3::ZERO,
-        up: Vec3::Z,
-        ..Camera::default()
-    };
+    let camera = camera_below();
     let light = Light::point(Vec3::new(0.5, -2.0, 1.0), Vec3::ONE).unwrap();
     let scene = Scene {
         objects: vec![
-            Object {
-                name: "plane".into(),
-                mesh: plane,
-                material: material(),
-                world_from_object: Mat4::IDENTITY,
-            },
-            Object {
-                name: "sphere".into(),
-                mesh: sphere,
-                material: material(),
-                world_from_object: Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0)),
-            },
+            object("plane", plane, Mat4::IDENTITY),
+            object(
+                "sphere",
+                sphere,
+                Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0)),
+            ),
         ],
         lights: vec![light],
         camera: Some(camera),
@@ -461,15 +466,9 @@ fn two_sided_lighting_changes_only_back_faces() {
 #[test]
 fn back_face_culling_removes_the_plane_seen_from_below() {
     let plane = shapes::plane(4.0, 2);
-    let camera = Camera {
-        eye: Vec3::new(0.0, -3.0, 0.5),
-        target: Vec3::ZERO,
-        up: Vec3::Z,
-        ..Camera::default()
-    };
     let scene = scene_of(
         plane,
-        Some(camera),
+        Some(camera_below()),
         // Ambient, so the unlit back side is not background-black.
         vec![
             Light::new(
@@ -617,6 +616,17 @@ fn max_covered_difference(a: &Frame, b: &Frame, vis: &Buffer2d<Option<Visible>>)
     worst
 }
 
+/// How many triangles own at least one pixel of the visibility buffer.
+fn visible_triangles(vis: &Buffer2d<Option<Visible>>) -> u64 {
+    let owners: HashSet<u32> = vis
+        .as_slice()
+        .iter()
+        .flatten()
+        .map(|v| v.triangle)
+        .collect();
+    owners.len() as u64
+}
+
 /// Adaptive at `tolerance` against Phong: (max covered difference, counts).
 fn adaptive_against_phong(scene: &Scene, tolerance: f32) -> (u8, [u64; 3]) {
     let adaptive = render(scene, &srgb_options(Method::Adaptive, tolerance));
@@ -626,9 +636,10 @@ fn adaptive_against_phong(scene: &Scene, tolerance: f32) -> (u8, [u64; 3]) {
     let counts = adaptive
         .adaptive_counts
         .expect("adaptive reports its counts");
+    // Counted: the triangles with a visible pixel (decided on first sight).
     assert_eq!(
         counts.iter().sum::<u64>(),
-        scene.triangle_count() as u64,
+        visible_triangles(&vis),
         "{counts:?}"
     );
     (max_covered_difference(&adaptive, &phong, &vis), counts)
@@ -673,7 +684,8 @@ fn adaptive_is_deterministic_across_thread_counts() {
         })
         .collect();
     let counts = frames[0].adaptive_counts.unwrap();
-    assert_eq!(counts.iter().sum::<u64>(), scene.triangle_count() as u64);
+    let vis = visibility(&scene, 320, 180);
+    assert_eq!(counts.iter().sum::<u64>(), visible_triangles(&vis));
     for f in &frames[1..] {
         assert_eq!(f.adaptive_counts, Some(counts));
         assert_eq!(f.pixels, frames[0].pixels);
@@ -686,7 +698,10 @@ fn adaptive_is_deterministic_across_thread_counts() {
 fn forcing_every_triangle_flat_breaks_the_bound() {
     let scene = AnchorSphere::LowPoly.scene();
     let (worst, counts) = adaptive_against_phong(&scene, 1e30);
-    assert_eq!(counts, [scene.triangle_count() as u64, 0, 0]);
+    assert!(
+        counts[0] > 0 && counts[1] == 0 && counts[2] == 0,
+        "{counts:?}"
+    );
     assert!(
         worst > 1,
         "all-flat should be visibly off Phong, got {worst}"
@@ -730,4 +745,144 @@ fn adaptive_linear_and_supersampled_paths_agree_with_phong() {
     }
     assert!(worst <= 1, "{worst}");
     assert!(adaptive.adaptive_counts.is_some());
+}
+
+/// A point light far from the scene and weak, with `ambient`.
+fn far_weak_light(diffuse: f32, ambient: f32) -> Light {
+    Light::new(
+        lucerna_reflection::LightKind::Point {
+            position: Vec3::new(0.0, 0.0, 60.0),
+            attenuation: lucerna_reflection::Attenuation::new(1.0, 0.09, 0.032).unwrap(),
+        },
+        Vec3::splat(ambient),
+        Vec3::splat(diffuse),
+        Vec3::splat(diffuse),
+    )
+    .unwrap()
+}
+
+/// [`crate::adaptive::ReachingLights`] of `scene` at 1 sRGB code.
+fn reaching(scene: &Scene) -> crate::adaptive::ReachingLights {
+    let materials: Vec<Material> = scene.objects.iter().map(|o| o.material).collect();
+    crate::adaptive::ReachingLights::new(
+        &scene.lights,
+        &materials,
+        scene.bounds(),
+        Encoding::Srgb,
+        1.0,
+    )
+}
+
+#[test]
+fn adaptive_drops_a_far_weak_light_and_stays_within_one_code() {
+    for ambient in [0.0, 0.05] {
+        let mut scene = adaptive_sphere(96, 48, 0.5, 30.0);
+        scene.lights.push(far_weak_light(0.005, ambient));
+        let split = reaching(&scene);
+        assert_eq!(split.skipped, 1, "ambient {ambient}");
+        assert!(split.skipped_linear > 0.0 && split.skipped_linear < 1e-4);
+        // The dropped light's ambient term stays, as one ambient-only light.
+        let expected = if ambient > 0.0 { 3 } else { 2 };
+        assert_eq!(split.lights.len(), expected);
+        let (worst, counts) = adaptive_against_phong(&scene, 1.0);
+        assert!(worst <= 1, "ambient {ambient}: {worst} codes, {counts:?}");
+    }
+}
+
+/// The negative variants: a light that does reach a code is kept, and the
+/// same far light dropped by hand (its ambient lost too) shows up.
+#[test]
+fn adaptive_keeps_lights_that_reach_a_code() {
+    let mut scene = adaptive_sphere(96, 48, 0.5, 30.0);
+    scene.lights.push(far_weak_light(0.5, 0.0));
+    assert_eq!(reaching(&scene).skipped, 0);
+    let mut bright_ambient = adaptive_sphere(24, 12, 0.5, 30.0);
+    bright_ambient.lights.push(far_weak_light(0.005, 0.5));
+    let without = Scene {
+        lights: bright_ambient.lights[..2].to_vec(),
+        ..bright_ambient.clone()
+    };
+    let a = render(&bright_ambient, &srgb_options(Method::Phong, 1.0));
+    let b = render(&without, &srgb_options(Method::Phong, 1.0));
+    let vis = visibility(&bright_ambient, 320, 180);
+    assert!(max_covered_difference(&a, &b, &vis) > 1);
+}
+
+#[test]
+fn adaptive_drops_a_spot_aimed_away_from_the_scene() {
+    let mut scene = adaptive_sphere(48, 24, 0.5, 30.0);
+    let spot = |direction: Vec3| {
+        Light::new(
+            lucerna_reflection::LightKind::Spot {
+                position: Vec3::new(0.0, 3.0, 0.0),
+                direction,
+                attenuation: lucerna_reflection::Attenuation::NONE,
+                inner_angle: 0.2,
+                outer_angle: 0.3,
+            },
+            Vec3::ZERO,
+            Vec3::ONE,
+            Vec3::ONE,
+        )
+        .unwrap()
+    };
+    scene.lights.push(spot(Vec3::Y));
+    assert_eq!(reaching(&scene).skipped, 1);
+    let (worst, _) = adaptive_against_phong(&scene, 1.0);
+    assert!(worst <= 1, "{worst}");
+    scene.lights[2] = spot(Vec3::NEG_Y);
+    assert_eq!(reaching(&scene).skipped, 0);
+}
+
+/// How [`crate::adaptive::SAMPLED_SHARE`] and
+/// [`crate::adaptive::LOBE_FRACTION`] were set: for each pair, the worst
+/// covered-pixel difference to Phong (at tolerances 1 and 2 codes) and the
+/// triangles given to Phong, over the adaptive test scenes and lat-long
+/// spheres N = 6 … 128 with sharp and broad highlights. The constants are
+/// the cheapest pair whose worst difference stays within the tolerance with
+/// one step of margin in both parameters. Run by hand:
+/// `cargo test -p lucerna-shading --release --lib adaptive_budget_sweep -- --ignored --nocapture`
+#[test]
+#[ignore = "a measurement, run by hand (see the doc comment)"]
+fn adaptive_budget_sweep() {
+    use crate::adaptive::{TUNING, Tuning};
+    let mut scenes = vec![
+        AnchorSphere::LowPoly.scene(),
+        adaptive_sphere(96, 48, 0.5, 30.0),
+        adaptive_sphere(12, 6, 0.8, 200.0),
+    ];
+    for n in [6u32, 12, 24, 48, 96, 128] {
+        for (ks, shininess) in [(0.5, 60.0), (0.8, 400.0), (0.3, 8.0)] {
+            scenes.push(adaptive_sphere(2 * n, n, ks, shininess));
+        }
+    }
+    let phong: Vec<Frame> = scenes
+        .iter()
+        .map(|s| render(s, &srgb_options(Method::Phong, 1.0)))
+        .collect();
+    let vis: Vec<_> = scenes.iter().map(|s| visibility(s, 320, 180)).collect();
+    for sampled_share in [0.3f32, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9] {
+        for lobe_fraction in [0.25f32, 0.5, 0.75, 1.0, 1.5, 2.0] {
+            *TUNING.lock().unwrap() = Tuning {
+                sampled_share,
+                lobe_fraction,
+            };
+            let mut line = format!("share {sampled_share:.2} lobe {lobe_fraction:.2}:");
+            for tolerance in [1.0f32, 2.0] {
+                let (mut worst, mut phong_triangles, mut decided) = (0u8, 0u64, 0u64);
+                for ((scene, p), v) in scenes.iter().zip(&phong).zip(&vis) {
+                    let a = render(scene, &srgb_options(Method::Adaptive, tolerance));
+                    worst = worst.max(max_covered_difference(&a, p, v));
+                    let counts = a.adaptive_counts.unwrap();
+                    phong_triangles += counts[2];
+                    decided += counts.iter().sum::<u64>();
+                }
+                line.push_str(&format!(
+                    "  tol {tolerance}: worst {worst}, phong {phong_triangles}/{decided}"
+                ));
+            }
+            println!("{line}");
+        }
+    }
+    *TUNING.lock().unwrap() = Tuning::DEFAULT;
 }

@@ -1,16 +1,20 @@
-//! Where the reflection model and the shading methods meet bad geometry or
-//! extreme parameters, measured and pinned (docs/failure-modes.md, items 7
-//! and 8): grazing light and n·v < 0, lit back faces, a light on or inside
-//! the surface, steep attenuation, shininess 0 and 10⁴, colours above 1.
-//! Every frame is rendered through the public `render_linear` at a small
-//! size and must be finite, non-negative, within [0, 1] and identical when
-//! rendered again. Numbers: `cargo test -p lucerna-shading --test
-//! failure_modes -- --nocapture`.
+//! Where the reflection model and the shading methods fail, measured and
+//! pinned (docs/failure-modes.md): Gouraud losing a highlight inside a face
+//! and adaptive keeping it (item 1), flat shading's facet steps against
+//! triangle count (2), averaged normals smearing a cube (3), Phong without
+//! renormalisation (4), grazing light and n·v < 0, lit back faces (7), a
+//! light on or inside the surface, steep attenuation, shininess 0 and 10⁴,
+//! colours above 1 (8). Every frame is rendered through the public API at a
+//! small size; the item 7 and 8 frames must be finite, non-negative, within
+//! [0, 1] and identical when rendered again. Numbers: `cargo test -p
+//! lucerna-shading --test failure_modes -- --nocapture`.
 
 use glam::{Mat4, Vec3};
 use lucerna_mesh::shapes;
 use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, shade};
-use lucerna_shading::{Camera, Method, Object, RenderOptions, Scene, render_linear};
+use lucerna_shading::{
+    Camera, Method, Object, RenderOptions, Scene, Variant, render, render_linear, render_variant,
+};
 
 const W: u32 = 64;
 const H: u32 = 48;
@@ -130,13 +134,24 @@ fn grazing_light_at_the_terminator_stays_finite_and_in_range() {
         Vec3::new(0.0, 0.0, 3.5),
     );
     let frames = render_all(&s, false);
-    let lit: Vec<usize> = frames
-        .iter()
-        .map(|f| f.iter().filter(|p| p.x > 0.0).count())
-        .collect();
+    let lit = |threshold: f32| -> Vec<usize> {
+        frames
+            .iter()
+            .map(|f| f.iter().filter(|p| p.x > threshold).count())
+            .collect()
+    };
+    let (any, visible) = (lit(0.0), lit(1e-3));
     let covered = frames[2].len();
-    println!("side-lit 8x4 sphere, lit pixels flat/gouraud/phong: {lit:?} of {covered}");
-    assert!(lit.iter().all(|&n| n > 100), "{lit:?}");
+    println!(
+        "side-lit 8x4 sphere, pixels flat/gouraud/phong above 0: {any:?}, above 1e-3: {visible:?} of {covered}"
+    );
+    assert!(visible.iter().all(|&n| n > 100), "{visible:?}");
+    // What Gouraud adds beyond the terminator is invisible: the vertices on
+    // the terminator meridian have n·l ≈ 1e-17 (cos 90° in floating point),
+    // not 0, and interpolate that into the dark triangles. Above 1e-3 all
+    // three methods light the same pixels.
+    assert!(any[1] > any[2] + 100, "{any:?}");
+    assert_eq!(visible[1], visible[2], "{visible:?}");
 }
 
 #[test]
@@ -297,4 +312,529 @@ fn steep_attenuation_shininess_extremes_and_colours_above_one() {
     assert!(plateau * 10 < washed, "{plateau} vs {washed}");
     assert!(highlight[2] <= 12, "{highlight:?}");
     assert!(saturated * 2 > lit, "{saturated} of {lit}");
+}
+
+// ------------------------------------------------------------- item 1
+
+/// Projects a world point to pixel coordinates (x right, y down).
+fn to_pixel(camera: &Camera, p: Vec3, width: u32, height: u32) -> (f32, f32) {
+    let clip = camera.clip_from_world(width as f32 / height as f32) * p.extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    (
+        (ndc.x + 1.0) * 0.5 * width as f32,
+        (1.0 - ndc.y) * 0.5 * height as f32,
+    )
+}
+
+/// The largest green code within `radius` pixels of `(x, y)`.
+fn peak_green_near(frame: &lucerna_shading::Frame, (x, y): (f32, f32), radius: f32) -> u8 {
+    let mut peak = 0;
+    for py in 0..frame.height {
+        for px in 0..frame.width {
+            let (dx, dy) = (px as f32 + 0.5 - x, py as f32 + 0.5 - y);
+            if dx * dx + dy * dy <= radius * radius {
+                peak = peak.max(frame.pixels[(py * frame.width + px) as usize][1]);
+            }
+        }
+    }
+    peak
+}
+
+/// The direction a directional light must travel so that its mirror
+/// reflection about `normal` at `point` reaches `eye`.
+fn light_direction_for_highlight(point: Vec3, normal: Vec3, eye: Vec3) -> Vec3 {
+    let to_eye = (eye - point).normalize();
+    let to_light = 2.0 * normal.dot(to_eye) * normal - to_eye;
+    -to_light
+}
+
+/// Item 1's scene (`assets/scenes/gouraud-highlights.toml` is the same
+/// scene): a 10 × 5 UV sphere (80 triangles) under two directional lights
+/// aimed so that one mirror highlight sits exactly on vertex 14 and the
+/// other at the centroid of face 35, away from every vertex.
+fn gouraud_highlight_scene() -> (Scene, [Vec3; 2]) {
+    let mesh = shapes::uv_sphere(1.0, 10, 5);
+    let on_vertex = mesh.positions()[14];
+    let face = mesh.indices()[35];
+    let in_face = face
+        .iter()
+        .map(|&k| mesh.positions()[k as usize])
+        .sum::<Vec3>()
+        / 3.0;
+    let light = |direction: Vec3, ambient: f32| {
+        Light::new(
+            LightKind::Directional { direction },
+            Vec3::splat(ambient),
+            Vec3::splat(0.8),
+            Vec3::ONE,
+        )
+        .unwrap()
+    };
+    let material = Material::new(
+        Vec3::new(0.05, 0.05, 0.06),
+        Vec3::new(0.62, 0.22, 0.18),
+        Vec3::splat(0.9),
+        60.0,
+        Vec3::ZERO,
+    )
+    .unwrap();
+    let mut s = scene(
+        mesh,
+        material,
+        vec![
+            // light_direction_for_highlight(vertex 14), rounded as in the TOML.
+            light(Vec3::new(0.5957, -0.6264, -0.5028), 0.1),
+            // light_direction_for_highlight(centroid of face 35), rounded.
+            light(Vec3::new(-0.2469, 0.2597, -0.9336), 0.0),
+        ],
+        Vec3::new(0.0, 0.0, 3.5),
+    );
+    if let Some(c) = s.camera.as_mut() {
+        c.fov_y_degrees = 40.0;
+        c.near = 0.1;
+        c.far = 20.0;
+    }
+    (s, [on_vertex, in_face])
+}
+
+const HIGHLIGHT_SIZE: u32 = 288;
+
+#[test]
+fn gouraud_loses_a_highlight_inside_a_face_and_adaptive_keeps_it() {
+    let (s, [on_vertex, in_face]) = gouraud_highlight_scene();
+    // The aiming is right: the mirror directions computed from the mesh
+    // match the rounded ones within 1e-3.
+    let camera = s.camera.unwrap();
+    let normals = s.objects[0].mesh.normals().unwrap();
+    let face = s.objects[0].mesh.indices()[35];
+    let face_normal = face
+        .iter()
+        .map(|&k| normals[k as usize])
+        .sum::<Vec3>()
+        .normalize();
+    let aimed = [
+        light_direction_for_highlight(on_vertex, normals[14], camera.eye),
+        light_direction_for_highlight(in_face, face_normal, camera.eye),
+    ];
+    for (light, want) in s.lights.iter().zip(aimed) {
+        let LightKind::Directional { direction } = light.kind() else {
+            unreachable!()
+        };
+        assert!(
+            direction.distance(want.normalize()) < 1e-3,
+            "{direction} vs {want}"
+        );
+    }
+    let size = HIGHLIGHT_SIZE;
+    let spots = [on_vertex, in_face].map(|p| to_pixel(&camera, p, size, size));
+    let frame = |method: Method, tolerance_codes: f32| {
+        let options = RenderOptions {
+            width: size,
+            height: size,
+            method,
+            tolerance_codes,
+            ..RenderOptions::default()
+        };
+        render(&s, &options)
+    };
+    let phong = frame(Method::Phong, 1.0);
+    let peaks = |f: &lucerna_shading::Frame| spots.map(|spot| peak_green_near(f, spot, 12.0));
+    let max_difference = |f: &lucerna_shading::Frame| {
+        f.pixels
+            .iter()
+            .zip(&phong.pixels)
+            .flat_map(|(a, b)| (0..3).map(move |c| a[c].abs_diff(b[c])))
+            .max()
+            .unwrap()
+    };
+    let mut rows = Vec::new();
+    for (name, f) in [
+        ("flat", frame(Method::Flat, 1.0)),
+        ("gouraud", frame(Method::Gouraud, 1.0)),
+        ("phong", frame(Method::Phong, 1.0)),
+        ("adaptive (1 code)", frame(Method::Adaptive, 1.0)),
+        ("adaptive (64 codes)", frame(Method::Adaptive, 64.0)),
+    ] {
+        let p = peaks(&f);
+        let d = max_difference(&f);
+        println!(
+            "item 1, {size}x{size}: {name:>20}: peak green code at the vertex highlight {}, \
+             inside the face {}; max |difference| to Phong {d} codes; adaptive counts {:?}",
+            p[0], p[1], f.adaptive_counts
+        );
+        rows.push((p, d));
+    }
+    let [_, gouraud, phong_row, adaptive, loose] = rows.try_into().unwrap();
+    // Phong shows both highlights near full strength.
+    assert!(phong_row.0.iter().all(|&p| p >= 240), "{phong_row:?}");
+    // Gouraud keeps the highlight on the vertex (within 16 codes) but loses
+    // most of the one inside the face.
+    assert!(phong_row.0[0] - gouraud.0[0] <= 16, "{gouraud:?}");
+    assert!(phong_row.0[1] - gouraud.0[1] >= 60, "{gouraud:?}");
+    // Adaptive at its default 1-code budget: within 1 code of Phong at every
+    // pixel, both highlights kept.
+    assert!(adaptive.1 <= 1, "{adaptive:?}");
+    // Negative control: a 64-code budget lets adaptive choose cheaper
+    // methods and it leaves Phong's image by more than 1 code.
+    assert!(loose.1 > 1, "{loose:?}");
+}
+
+// ------------------------------------------------------------- item 2
+
+/// Item 2's sphere: a grey diffuse UV sphere with `slices` × `slices / 2`
+/// segments (`2·slices·(slices/2 − 1)` triangles) under one directional
+/// light, on a blue background (so coverage is known from the pixel: the
+/// sphere is grey, r = g = b).
+fn facet_scene(slices: u32) -> Scene {
+    let light = Light::new(
+        LightKind::Directional {
+            direction: Vec3::new(-1.0, -0.6, -0.8),
+        },
+        Vec3::ZERO,
+        Vec3::ONE,
+        Vec3::ZERO,
+    )
+    .unwrap();
+    let mut s = scene(
+        shapes::uv_sphere(1.0, slices, slices / 2),
+        material(0.05, 0.8, 0.0, 1.0),
+        vec![light],
+        Vec3::new(0.0, 0.4, 3.5),
+    );
+    if let Some(c) = s.camera.as_mut() {
+        c.fov_y_degrees = 40.0;
+    }
+    s
+}
+
+const FACET_SIZE: u32 = 160;
+
+/// Adjacent-pixel luminance steps (8-bit sRGB codes of the grey channel),
+/// horizontal and vertical, between pairs whose 3 × 3 neighbourhoods are
+/// all inside the sphere (silhouettes excluded). Returns (largest, mean of
+/// the steps of at least 1 code).
+fn interior_steps(frame: &lucerna_shading::Frame) -> (u8, f64) {
+    let (w, h) = (frame.width as i64, frame.height as i64);
+    let at = |x: i64, y: i64| frame.pixels[(y * w + x) as usize];
+    let inside = |x: i64, y: i64| {
+        (-1..=1).all(|dy| {
+            (-1..=1).all(|dx| {
+                let (x, y) = (x + dx, y + dy);
+                x >= 0 && y >= 0 && x < w && y < h && {
+                    let p = at(x, y);
+                    p[0] == p[2]
+                }
+            })
+        })
+    };
+    let (mut largest, mut sum, mut count) = (0u8, 0u64, 0u64);
+    for y in 0..h - 1 {
+        for x in 0..w - 1 {
+            if !inside(x, y) {
+                continue;
+            }
+            for (nx, ny) in [(x + 1, y), (x, y + 1)] {
+                if inside(nx, ny) {
+                    let step = at(x, y)[1].abs_diff(at(nx, ny)[1]);
+                    largest = largest.max(step);
+                    if step >= 1 {
+                        sum += u64::from(step);
+                        count += 1;
+                    }
+                }
+            }
+        }
+    }
+    (largest, sum as f64 / count.max(1) as f64)
+}
+
+/// The least-squares slope of log(value) against log(n).
+fn log_log_slope(points: &[(f64, f64)]) -> f64 {
+    let logs: Vec<(f64, f64)> = points.iter().map(|&(n, v)| (n.ln(), v.ln())).collect();
+    let k = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|p| p.0).sum::<f64>() / k,
+        logs.iter().map(|p| p.1).sum::<f64>() / k,
+    );
+    let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = logs.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    sxy / sxx
+}
+
+#[test]
+fn flat_shading_steps_shrink_as_one_over_the_segment_count() {
+    let counts = [8u32, 16, 32, 64];
+    let mut flat = Vec::new();
+    let mut phong = Vec::new();
+    for &n in &counts {
+        let s = facet_scene(n);
+        let frame = |method| {
+            let options = RenderOptions {
+                width: FACET_SIZE,
+                height: FACET_SIZE,
+                method,
+                background: Vec3::new(0.0, 0.0, 1.0),
+                ..RenderOptions::default()
+            };
+            render(&s, &options)
+        };
+        let f = interior_steps(&frame(Method::Flat));
+        let g = interior_steps(&frame(Method::Gouraud));
+        let p = interior_steps(&frame(Method::Phong));
+        println!(
+            "item 2, {FACET_SIZE}x{FACET_SIZE}, uv sphere {n} x {} ({} triangles): \
+             largest / mean step across an edge, sRGB codes: flat {} / {:.2}, \
+             gouraud {} / {:.2}, phong {} / {:.2}",
+            n / 2,
+            s.triangle_count(),
+            f.0,
+            f.1,
+            g.0,
+            g.1,
+            p.0,
+            p.1
+        );
+        flat.push((f64::from(n), f.1));
+        phong.push((f64::from(n), p.1));
+    }
+    let flat_rate = log_log_slope(&flat);
+    let phong_rate = log_log_slope(&phong);
+    println!(
+        "item 2: mean flat step ∝ N^{flat_rate:.2}; Phong's mean adjacent difference ∝ N^{phong_rate:.2}"
+    );
+    // Facets: visible steps at every N (the mean over all steps of at least
+    // one code), shrinking steadily, about as 1/N (the angle between
+    // neighbouring face normals is 2π/N). The largest step is not the
+    // measure: it sits at the terminator and the poles, where the sRGB curve
+    // is steep, and shrinks much more slowly.
+    assert!(flat.windows(2).all(|w| w[1].1 < w[0].1), "{flat:?}");
+    assert!((-1.3..=-0.7).contains(&flat_rate), "{flat_rate}");
+    assert!(flat.iter().all(|&(_, step)| step > 5.0), "{flat:?}");
+    // Negative control: Phong has no facets; its mean adjacent-pixel
+    // difference is the smooth gradient, nearly independent of N, so the
+    // same rate check fails on it.
+    assert!(!(-1.3..=-0.7).contains(&phong_rate), "{phong_rate}");
+}
+
+// ------------------------------------------------------------- item 4
+
+/// `assets/scenes/sphere-lowpoly.toml` (a 12 × 6 UV sphere turned 15° about
+/// y, one point light) with `material` instead of the file's and `slices` ×
+/// `slices / 2` segments.
+fn lowpoly_sphere_scene(material: Material, slices: u32) -> Scene {
+    let light = Light::new(
+        LightKind::Point {
+            position: Vec3::new(1.6, 2.1, 3.0),
+            attenuation: Attenuation::NONE,
+        },
+        Vec3::splat(0.2),
+        Vec3::ONE,
+        Vec3::ONE,
+    )
+    .unwrap();
+    let mut s = scene(
+        shapes::uv_sphere(1.0, slices, slices / 2),
+        material,
+        vec![light],
+        Vec3::new(0.0, 0.4, 3.4),
+    );
+    s.objects[0].world_from_object = Mat4::from_rotation_y(15f32.to_radians());
+    if let Some(c) = s.camera.as_mut() {
+        c.fov_y_degrees = 42.0;
+        c.near = 0.1;
+        c.far = 20.0;
+    }
+    s
+}
+
+#[test]
+fn phong_without_renormalisation_dims_and_shrinks_the_highlight() {
+    // Specular only (ka = kd = 0, ks = 0.9, shininess 60), linear 8-bit
+    // codes: a pixel's code is 255 · ks·Ls·max(r·v, 0)^60.
+    let options = RenderOptions {
+        width: 384,
+        height: 288,
+        method: Method::Phong,
+        encoding: lucerna_shading::Encoding::Linear,
+        ..RenderOptions::default()
+    };
+    let mut rows = Vec::new();
+    for slices in [12, 24, 48] {
+        let s = lowpoly_sphere_scene(material(0.0, 0.0, 0.9, 60.0), slices);
+        let measure = |variant: Variant| {
+            let f = render_variant(&s, &options, variant);
+            let codes: Vec<u8> = f.pixels.iter().map(|p| p[1]).collect();
+            let peak = *codes.iter().max().unwrap();
+            let area = |threshold: u8| codes.iter().filter(|&&c| c >= threshold).count();
+            (peak, area(26), area(128))
+        };
+        let phong = measure(Variant::Standard);
+        let raw = measure(Variant::PhongUnnormalized);
+        println!(
+            "item 4, sphere-lowpoly at {slices} x {} ({} triangles), 384x288, specular only: \
+             peak code / pixels >= 10 % / >= 50 % of full: Phong {phong:?}, unnormalised {raw:?}",
+            slices / 2,
+            s.triangle_count()
+        );
+        // The standard variant is render's output exactly.
+        assert_eq!(
+            render_variant(&s, &options, Variant::Standard).pixels,
+            render(&s, &options).pixels
+        );
+        rows.push((phong, raw));
+    }
+    for (phong, raw) in &rows {
+        // Phong reaches nearly the full ks·Ls = 0.9 (code 230) at every N.
+        assert!(phong.0 >= 225, "{phong:?}");
+        // Without renormalisation |n| < 1 inside every triangle: r·v < 1,
+        // and raised to the 60th power that dims the peak and shrinks the
+        // spot: the part above half strength at most half of Phong's.
+        assert!(raw.0 + 20 <= phong.0, "{raw:?} vs {phong:?}");
+        assert!(
+            raw.1 < phong.1 && raw.2 * 2 <= phong.2,
+            "{raw:?} vs {phong:?}"
+        );
+    }
+    // The loss shrinks as the mesh gets finer (|n| → 1 inside triangles).
+    assert!(rows.windows(2).all(|w| w[1].1.0 > w[0].1.0), "{rows:?}");
+}
+
+/// With `LUCERNA_DOCS_PICTURES=<dir>` set, writes
+/// `<dir>/compare-phong-unnormalized.png`: sphere-lowpoly with its own
+/// material, Phong | Phong without renormalisation | |difference| × 4, each
+/// 320 × 240. Without the variable it only checks the three panels differ
+/// as described.
+#[test]
+fn phong_unnormalized_picture() {
+    let material = Material::new(
+        Vec3::new(0.05, 0.05, 0.06),
+        Vec3::new(0.62, 0.22, 0.18),
+        Vec3::splat(0.9),
+        60.0,
+        Vec3::ZERO,
+    )
+    .unwrap();
+    let s = lowpoly_sphere_scene(material, 12);
+    let (w, h) = (320u32, 240u32);
+    let options = RenderOptions {
+        width: w,
+        height: h,
+        background: Vec3::new(0.02, 0.02, 0.03),
+        ..RenderOptions::default()
+    };
+    let phong = render_variant(&s, &options, Variant::Standard);
+    let raw = render_variant(&s, &options, Variant::PhongUnnormalized);
+    let difference: Vec<[u8; 4]> = phong
+        .pixels
+        .iter()
+        .zip(&raw.pixels)
+        .map(|(a, b)| {
+            let d = |c: usize| (a[c].abs_diff(b[c]) as u32 * 4).min(255) as u8;
+            [d(0), d(1), d(2), 255]
+        })
+        .collect();
+    let largest = difference.iter().map(|p| p[1]).max().unwrap();
+    println!("item 4 picture: largest green difference × 4: {largest}");
+    assert!(largest > 100, "{largest}");
+    let Some(dir) = std::env::var_os("LUCERNA_DOCS_PICTURES") else {
+        return;
+    };
+    let mut sheet = image::RgbImage::new(3 * w, h);
+    for (panel, pixels) in [&phong.pixels, &raw.pixels, &difference]
+        .into_iter()
+        .enumerate()
+    {
+        for (i, p) in pixels.iter().enumerate() {
+            let (x, y) = (i as u32 % w, i as u32 / w);
+            sheet.put_pixel(panel as u32 * w + x, y, image::Rgb([p[0], p[1], p[2]]));
+        }
+    }
+    let path = std::path::Path::new(&dir).join("compare-phong-unnormalized.png");
+    sheet.save(&path).unwrap();
+    println!("wrote {}", path.display());
+}
+
+// ------------------------------------------------------------- item 3
+
+/// `assets/scenes/cube-smooth.toml` / `cube-crease.toml`'s cube and view
+/// (normals computed with the crease angle given, welded), lit by one
+/// directional light from the scenes' point light's side, diffuse only, so
+/// a face with one constant normal has one colour.
+fn crease_cube_scene(crease_angle_deg: f32) -> Scene {
+    let mesh = shapes::cube(2.0).with_computed_normals(&lucerna_mesh::NormalOptions {
+        crease_angle_deg,
+        ..lucerna_mesh::NormalOptions::default()
+    });
+    let light = Light::directional(Vec3::new(-3.0, -4.0, -2.0), Vec3::ONE).unwrap();
+    let mut s = scene(
+        mesh,
+        material(0.05, 0.8, 0.0, 1.0),
+        vec![light],
+        Vec3::new(2.6, 2.2, 3.4),
+    );
+    if let Some(c) = s.camera.as_mut() {
+        c.fov_y_degrees = 40.0;
+    }
+    s
+}
+
+#[test]
+fn averaged_normals_smear_a_cube_and_crease_aware_normals_keep_its_faces() {
+    let (w, h) = (160u32, 160u32);
+    let options = |method| RenderOptions {
+        width: w,
+        height: h,
+        method,
+        background: Vec3::new(0.0, 0.0, 1.0),
+        ..RenderOptions::default()
+    };
+    let crease = crease_cube_scene(30.0);
+    let smooth = crease_cube_scene(180.0);
+    // The three visible faces, told apart by their flat colour under the
+    // crease-aware normals; interior pixels only (3 × 3 of one face).
+    let faces = render(&crease, &options(Method::Flat)).pixels;
+    let at = |x: u32, y: u32| faces[(y * w + x) as usize];
+    let mut labels: Vec<[u8; 4]> = Vec::new();
+    let mut interior: Vec<(usize, usize)> = Vec::new();
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let p = at(x, y);
+            let same = (0..3).all(|dy| (0..3).all(|dx| at(x + dx - 1, y + dy - 1) == p));
+            if p[0] != p[2] || !same {
+                continue; // background (blue) or an edge
+            }
+            let label = labels.iter().position(|&l| l == p).unwrap_or_else(|| {
+                labels.push(p);
+                labels.len() - 1
+            });
+            interior.push(((y * w + x) as usize, label));
+        }
+    }
+    assert_eq!(labels.len(), 3, "three visible faces: {labels:?}");
+    // The luminance range (largest − smallest grey code) inside each face.
+    let ranges = |s: &Scene, method| {
+        let pixels = render(s, &options(method)).pixels;
+        let mut range = vec![(255u8, 0u8); labels.len()];
+        for &(i, label) in &interior {
+            let v = pixels[i][1];
+            range[label] = (range[label].0.min(v), range[label].1.max(v));
+        }
+        range.iter().map(|(lo, hi)| hi - lo).collect::<Vec<u8>>()
+    };
+    let mut rows = Vec::new();
+    for (name, s) in [("crease 30°", &crease), ("smooth 180°", &smooth)] {
+        for method in [Method::Gouraud, Method::Phong] {
+            let r = ranges(s, method);
+            println!(
+                "item 3, cube {w}x{h}, {name}, {method}: luminance range inside each visible face \
+                 {r:?} sRGB codes ({} interior px)",
+                interior.len()
+            );
+            rows.push(r);
+        }
+    }
+    // Crease-aware normals: every face one colour (at most 1 code of
+    // rounding). Averaged normals: each face shades like part of a sphere.
+    assert!(rows[0].iter().chain(&rows[1]).all(|&r| r <= 1), "{rows:?}");
+    assert!(rows[2].iter().chain(&rows[3]).all(|&r| r >= 20), "{rows:?}");
 }

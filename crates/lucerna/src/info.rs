@@ -76,14 +76,25 @@ pub fn report(info: &ModelInfo) -> String {
     }
     let _ = writeln!(s, "lights      {}", info.lights.len());
     for l in &info.lights {
+        let range = |a: &lucerna_reflection::Attenuation| {
+            a.range()
+                .map_or_else(String::new, |r| format!(", range {r}"))
+        };
         let kind = match l.light.kind() {
-            LightKind::Point { position, .. } => format!("point at {position}"),
+            LightKind::Point {
+                position,
+                attenuation,
+            } => format!("point at {position}{}", range(attenuation)),
             LightKind::Directional { direction } => format!("directional towards {direction}"),
             LightKind::Spot {
                 position,
                 direction,
+                attenuation,
                 ..
-            } => format!("spot at {position} towards {direction}"),
+            } => format!(
+                "spot at {position} towards {direction}{}",
+                range(attenuation)
+            ),
         };
         let _ = writeln!(s, "  {}: {kind}, diffuse {}", l.name, l.light.diffuse());
     }
@@ -92,8 +103,8 @@ pub fn report(info: &ModelInfo) -> String {
         let cam = &c.camera;
         let _ = writeln!(
             s,
-            "  {}: eye {} target {} fov_y {}°",
-            c.name, cam.eye, cam.target, cam.fov_y_degrees
+            "  {} '{}': eye {} target {} fov_y {}°",
+            c.index, c.name, cam.eye, cam.target, cam.fov_y_degrees
         );
     }
     for note in &info.notes {

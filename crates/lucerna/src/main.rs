@@ -27,7 +27,7 @@ use lucerna_reflection::Specular;
 use lucerna_shading::bench_scenes::AnchorSphere;
 use lucerna_shading::{Encoding, Frame, Method, RenderOptions, StageTimings};
 
-use crate::output::{OutputFormat, write_atomically};
+use crate::output::{OutputFormat, check_writable, write_atomically};
 
 /// Command-line renderer for OBJ and glTF models with flat, Gouraud and
 /// Phong shading on a fast CPU rasterizer.
@@ -42,7 +42,8 @@ struct Cli {
 enum Command {
     /// Render a scene or model to an image (no input: the built-in demo).
     Render(RenderArgs),
-    /// Render flat, Gouraud and Phong side by side in one labelled image.
+    /// Render flat, Gouraud and Phong (or the --methods given) side by side
+    /// in one labelled image.
     Compare(CompareArgs),
     /// Print what a model contains: triangles, vertices, bounds, normals,
     /// degenerate/boundary/non-manifold counts, materials, lights, cameras.
@@ -80,6 +81,10 @@ struct SharedArgs {
     /// Which faces to discard.
     #[arg(long, value_enum)]
     cull: Option<CullArg>,
+    /// Look through a camera of the glTF model: its name, or its index in
+    /// the file's camera list (digits only). Replaces the scene's `[camera]`.
+    #[arg(long, value_name = "NAME|INDEX")]
+    camera: Option<lucerna_scene::GltfCamera>,
     /// Print the per-stage time breakdown.
     #[arg(long)]
     timings: bool,
@@ -113,6 +118,15 @@ struct CompareArgs {
     /// Output image (.png).
     #[arg(short, long, default_value = "lucerna-compare.png")]
     output: PathBuf,
+    /// The methods to show, left to right, one labelled panel each.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        value_name = "LIST",
+        default_value = "flat,gouraud,phong"
+    )]
+    methods: Vec<MethodArg>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -248,11 +262,24 @@ fn load(shared: &SharedArgs) -> Result<Prepared, CliError> {
         .as_deref()
         .and_then(Path::to_str)
         .and_then(|s| s.strip_prefix("anchor:"));
+    if let Some(camera) = &shared.camera
+        && (anchor.is_some() || shared.input.is_none())
+    {
+        return Err(CliError::file(
+            &input_name(shared),
+            format!(
+                "--camera {camera}: this built-in scene has no glTF model to take cameras from"
+            ),
+        ));
+    }
     let loaded = match (&shared.input, anchor) {
         (_, Some(name)) => anchor_scene(name)?,
         (Some(path), None) => {
             let bar = progress(None, &format!("loading {}", path.display()));
-            let loaded = lucerna_scene::load(path);
+            let options = lucerna_scene::LoadOptions {
+                camera: shared.camera.clone(),
+            };
+            let loaded = lucerna_scene::load_with(path, &options);
             bar.finish_and_clear();
             loaded?
         }
@@ -399,6 +426,12 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     }
     let format = OutputFormat::from_path(&args.output, args.png16)
         .map_err(|p| CliError::file(&args.output, p))?;
+    // Both destinations are checked before any work, so that a run which
+    // cannot write its statistics does not leave the image behind.
+    check_writable(&args.output).map_err(|p| CliError::file(&args.output, p))?;
+    if let Some(stats) = &args.stats {
+        check_writable(stats).map_err(|p| CliError::file(stats, p))?;
+    }
     let Prepared {
         loaded,
         mut options,
@@ -443,7 +476,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
 
     let start = Instant::now();
     write_atomically(&args.output, |file| format.write(&frame, file))
-        .map_err(|e| CliError::file(&args.output, e))?;
+        .map_err(|e| CliError::file(&args.output, format!("cannot write: {e}")))?;
     let encode_ms = start.elapsed().as_secs_f64() * 1e3;
 
     if args.shared.timings {
@@ -493,7 +526,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
             use std::io::Write;
             writeln!(file, "{text}")
         })
-        .map_err(|e| CliError::file(path, e))?;
+        .map_err(|e| CliError::file(path, format!("cannot write: {e}")))?;
     }
     Ok(())
 }
@@ -557,6 +590,7 @@ fn compare(args: &CompareArgs) -> Result<(), CliError> {
     check_not_input(&args.shared, &args.output)?;
     let format = OutputFormat::from_path(&args.output, false)
         .map_err(|p| CliError::file(&args.output, p))?;
+    check_writable(&args.output).map_err(|p| CliError::file(&args.output, p))?;
     if format.needs_linear() {
         return Err(CliError::file(
             &args.output,
@@ -569,21 +603,28 @@ fn compare(args: &CompareArgs) -> Result<(), CliError> {
         load_ms,
     } = load(&args.shared)?;
     check_options(&args.shared, &options)?;
+    let methods: Vec<Method> = args.methods.iter().copied().map(method_of).collect();
+    let panels = u32::try_from(methods.len()).unwrap_or(u32::MAX);
+    if panels == 0 {
+        return Err(CliError::Usage(
+            "--methods needs at least one method".to_owned(),
+        ));
+    }
     let (w, h) = (options.width, options.height);
     let max = lucerna_scene::MAX_IMAGE_SIZE;
-    if u64::from(w) * 3 > u64::from(max) {
+    if u64::from(w) * u64::from(panels) > u64::from(max) {
         return Err(CliError::file(
             &input_name(&args.shared),
-            format!("three panels of width {w} exceed the image size limit {max}"),
+            format!("{panels} panels of width {w} exceed the image size limit {max}"),
         ));
     }
     let scale = label_scale(w);
     let strip = font::text_height(scale) + 4 * scale;
-    let (sheet_w, sheet_h) = (3 * w, h + strip);
+    let (sheet_w, sheet_h) = (panels * w, h + strip);
     let mut rgb = vec![24u8; sheet_w as usize * sheet_h as usize * 3];
-    let bar = progress(Some(3), "rendering");
+    let bar = progress(Some(u64::from(panels)), "rendering");
     let mut stage_samples = Vec::new();
-    for (i, method) in Method::ALL.into_iter().enumerate() {
+    for (i, method) in methods.into_iter().enumerate() {
         let frame = lucerna_shading::render(&loaded.scene, &RenderOptions { method, ..options });
         stage_samples.push(frame.timings);
         blit(&frame, &mut rgb, sheet_w, i as u32 * w, strip);
@@ -615,7 +656,7 @@ fn compare(args: &CompareArgs) -> Result<(), CliError> {
     };
     let start = Instant::now();
     write_atomically(&args.output, |file| format.write(&sheet, file))
-        .map_err(|e| CliError::file(&args.output, e))?;
+        .map_err(|e| CliError::file(&args.output, format!("cannot write: {e}")))?;
     if args.shared.timings {
         let stages = median_stages(&stage_samples);
         print_timings(

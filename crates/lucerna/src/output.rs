@@ -86,6 +86,31 @@ impl OutputFormat {
     }
 }
 
+/// Checks, before any work, that `path` can be written: its folder exists
+/// and `path` is not itself a folder. (The write can still fail later, e.g.
+/// on a full disk; then nothing is left behind either.)
+///
+/// # Errors
+/// The problem, in words.
+pub fn check_writable(path: &Path) -> Result<(), String> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if path.is_dir() {
+        return Err("cannot write: the path is a folder (Is a directory)".to_owned());
+    }
+    match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => Ok(()),
+        Ok(_) => Err(format!("cannot write: '{}' is not a folder", dir.display())),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => Err(format!(
+            "cannot write: the folder '{}' does not exist (No such file or directory)",
+            dir.display()
+        )),
+        Err(e) => Err(format!("cannot write: '{}': {e}", dir.display())),
+    }
+}
+
 /// Writes a file through a temporary file in the same folder and a rename,
 /// so the destination is either the old file or the complete new one.
 ///
@@ -140,6 +165,17 @@ mod tests {
         );
         assert!(OutputFormat::from_path(Path::new("a.jpg"), false).is_err());
         assert!(OutputFormat::from_path(Path::new("a"), false).is_err());
+    }
+
+    #[test]
+    fn unwritable_destinations_are_found_before_any_work() {
+        let dir = std::env::temp_dir();
+        assert_eq!(check_writable(&dir.join("lucerna-check.png")), Ok(()));
+        assert_eq!(check_writable(Path::new("relative.png")), Ok(()));
+        let e = check_writable(Path::new("/nonexistent-lucerna/out.png")).unwrap_err();
+        assert!(e.contains("'/nonexistent-lucerna' does not exist"), "{e}");
+        let e = check_writable(&dir).unwrap_err();
+        assert!(e.contains("folder"), "{e}");
     }
 
     #[test]

@@ -79,6 +79,10 @@ const FAILING: &[&str] = &[
     "wrong-type.toml",
     "unknown-method.toml",
     "missing-model.toml",
+    "missing-buffer.gltf",
+    "bad-magic.glb",
+    "empty.obj",
+    "not-utf8.toml",
 ];
 
 /// Asserts a clean failure: exit status 1, exactly one `error:` line and it
@@ -118,6 +122,24 @@ fn every_bad_file_fails_with_one_error_line_and_writes_nothing() {
         if !name.ends_with(".toml") {
             assert_clean_failure(&o, name);
         }
+    }
+}
+
+#[test]
+fn an_error_in_a_referred_mtl_names_the_mtl_and_writes_nothing() {
+    // `malformed-mtl.obj` is fine; its `malformed.mtl` is not: the one
+    // `error:` line names the MTL (the file with the problem).
+    let input = bad("malformed-mtl.obj");
+    let dir = tempfile::tempdir().unwrap();
+    for command in ["render", "compare", "info"] {
+        let mut args = vec![command, input.to_str().unwrap()];
+        if command != "info" {
+            args.extend(["-o", "out.png"]);
+        }
+        let o = lucerna(&args, dir.path());
+        assert_clean_failure(&o, "malformed.mtl");
+        assert!(stderr(&o).contains(":2:6: malformed MTL: Kd value 'zero'"));
+        assert_eq!(entries(dir.path()), Vec::<String>::new(), "{command}");
     }
 }
 

@@ -225,3 +225,84 @@ fn stats_json_has_every_field() {
         "{stdout}"
     );
 }
+
+#[test]
+fn compare_methods_lists_the_panels() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        let o = lucerna(args, dir.path());
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    };
+    run(&["compare", "--size", "60x40", "-o", "default.png"]);
+    run(&[
+        "compare",
+        "--size",
+        "60x40",
+        "--methods",
+        "flat,gouraud,phong",
+        "-o",
+        "three.png",
+    ]);
+    run(&[
+        "compare",
+        "--size",
+        "60x40",
+        "--methods",
+        "phong,adaptive",
+        "-o",
+        "two.png",
+    ]);
+    run(&[
+        "compare",
+        "--size",
+        "60x40",
+        "--methods",
+        "flat,gouraud,phong,adaptive",
+        "-o",
+        "four.png",
+    ]);
+    // The default is exactly the three seed methods.
+    assert_eq!(
+        std::fs::read(dir.path().join("default.png")).unwrap(),
+        std::fs::read(dir.path().join("three.png")).unwrap()
+    );
+    assert_eq!(png_size(&dir.path().join("two.png")).0, 120);
+    assert_eq!(png_size(&dir.path().join("four.png")).0, 240);
+    // An unknown method is a usage error naming it, and writes nothing.
+    let o = lucerna(
+        &["compare", "--methods", "flat,toon", "-o", "bad.png"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("toon"), "{}", stderr(&o));
+    assert!(!dir.path().join("bad.png").exists());
+}
+
+#[test]
+fn an_unwritable_stats_path_fails_before_the_image_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = lucerna(
+        &[
+            "render",
+            "builtin:cube",
+            "--size",
+            "16x16",
+            "-o",
+            "out.png",
+            "--stats",
+            "missing/stats.json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.starts_with("error: missing/stats.json: ") && err.contains("'missing' does not exist"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "no image left"
+    );
+}

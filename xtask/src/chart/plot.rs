@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
+use plotters::coord::combinators::LogCoord;
 use plotters::prelude::*;
 
 use super::report::{Row, asymptotic, log_log_slope, series};
@@ -29,13 +30,14 @@ fn register_font() -> Result<(), String> {
 
 /// Colour of the i-th method.
 fn color(i: usize) -> RGBColor {
-    const PALETTE: [RGBColor; 6] = [
+    const PALETTE: [RGBColor; 7] = [
         RGBColor(0xd6, 0x5f, 0x0e),
         RGBColor(0x1f, 0x77, 0xb4),
         RGBColor(0x2c, 0xa0, 0x2c),
         RGBColor(0x94, 0x67, 0xbd),
         RGBColor(0x8c, 0x56, 0x4b),
         RGBColor(0xe3, 0x77, 0xc2),
+        RGBColor(0x17, 0xbe, 0xcf),
     ];
     PALETTE[i % PALETTE.len()]
 }
@@ -146,21 +148,16 @@ where
     let spheres: Vec<&Row> = rows.iter().filter(|r| r.family != "model").collect();
     let x = log_range(spheres.iter().map(|r| r.triangles as f64));
     let y = log_range(spheres.iter().map(|r| metric(r)));
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x.clone().log_scale(), y.log_scale())
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("triangles")
-        .y_desc(name)
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v}"))
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(err)?;
+    let mut chart = log_log_axes(
+        ChartBuilder::on(area),
+        Axes {
+            x: x.clone(),
+            y,
+            x_desc: "triangles",
+            y_desc: name,
+            x_labels: None,
+        },
+    )?;
     for (i, &method) in methods.iter().enumerate() {
         for (family, dashed) in [("lat-long", false), ("icosphere", true)] {
             let c = if dashed {
@@ -208,6 +205,55 @@ where
             .label("1 code")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.mix(0.5)));
     }
+    draw_legend(&mut chart)
+}
+
+/// The axes of a log–log panel.
+struct Axes<'a> {
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    x_desc: &'a str,
+    y_desc: &'a str,
+    /// How many x labels to aim for (plotters' default when `None`).
+    x_labels: Option<usize>,
+}
+
+/// The log–log chart every panel draws on: margins, label areas, axis
+/// names and label formats in one place.
+fn log_log_axes<'a, 'b, DB: DrawingBackend>(
+    mut builder: ChartBuilder<'a, 'b, DB>,
+    axes: Axes<'_>,
+) -> Result<LogLogChart<'a, DB>, String>
+where
+    DB::ErrorType: 'static,
+{
+    let mut chart = builder
+        .margin(12)
+        .x_label_area_size(46)
+        .y_label_area_size(70)
+        .build_cartesian_2d(axes.x.log_scale(), axes.y.log_scale())
+        .map_err(err)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v}"))
+        .label_style(("sans-serif", 14));
+    if let Some(n) = axes.x_labels {
+        mesh.x_labels(n);
+    }
+    mesh.draw().map_err(err)?;
+    Ok(chart)
+}
+
+/// A chart on log axes in both directions.
+type LogLogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// The legend box, upper right, of every panel.
+fn draw_legend<'a, DB: DrawingBackend + 'a>(chart: &mut LogLogChart<'a, DB>) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
@@ -252,26 +298,21 @@ where
     // Start at a decade so that the log axis labels every step below 10.
     let x = 10f64.powf((x.start * 1.3).log10().floor())..x.end;
     let y = log_range(timed.iter().map(|r| r.metrics.interior_code_rmse));
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            "Error vs frame time (lat-long sphere; time at 512², 1 spp, 1 thread)",
-            ("sans-serif", 22),
-        )
-        .margin(14)
-        .x_label_area_size(48)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x.clone().log_scale(), y.log_scale())
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("median frame time, ms")
-        .y_desc("interior RMSE, sRGB 8-bit codes")
-        .x_labels(30)
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v}"))
-        .label_style(("sans-serif", 15))
-        .draw()
-        .map_err(err)?;
+    let mut builder = ChartBuilder::on(root);
+    builder.caption(
+        "Error vs frame time (lat-long sphere; time at 512², 1 spp, 1 thread)",
+        ("sans-serif", 22),
+    );
+    let mut chart = log_log_axes(
+        builder,
+        Axes {
+            x,
+            y,
+            x_desc: "median frame time, ms",
+            y_desc: "interior RMSE, sRGB 8-bit codes",
+            x_labels: Some(30),
+        },
+    )?;
     let mut all = Vec::new();
     for (i, &method) in methods.iter().enumerate() {
         let c = color(i);
@@ -293,13 +334,5 @@ where
         .map_err(err)?
         .label("Pareto front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(("sans-serif", 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
-    Ok(())
+    draw_legend(&mut chart)
 }

@@ -23,6 +23,20 @@ pub(crate) struct Row {
     pub metrics: Metrics,
     /// Median frame time per thread count (ms), empty without timing.
     pub ms: Vec<f64>,
+    /// `adaptive` only: the shares (0–1) of the triangles it decided (those
+    /// with a visible sample in the accuracy render) that it gave flat,
+    /// Gouraud and Phong.
+    pub shares: Option<[f64; 3]>,
+}
+
+impl Row {
+    /// The shares of `frame`'s adaptive counts, if it has them.
+    pub fn shares_of(frame: &Frame) -> Option<[f64; 3]> {
+        frame.adaptive_counts.map(|counts| {
+            let total = counts.iter().sum::<u64>().max(1) as f64;
+            counts.map(|c| c as f64 / total)
+        })
+    }
 }
 
 /// The accuracy metrics of one image against its truth.
@@ -103,6 +117,11 @@ pub(crate) fn measure(
 /// The CSV header (one row per [`Row`]).
 pub(crate) const CSV_HEADER: &str = "family,case,param,triangles,method,interior_pixels,\
 interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
+code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gouraud,adaptive_phong";
+
+/// The header before the adaptive shares were recorded (still read).
+const CSV_HEADER_WITHOUT_SHARES: &str = "family,case,param,triangles,method,interior_pixels,\
+interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
 code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads";
 
 /// The rows as CSV (times empty where not measured).
@@ -112,9 +131,10 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
     for r in rows {
         let m = &r.metrics;
         let ms = |i: usize| r.ms.get(i).map_or(String::new(), |v| format!("{v:.3}"));
+        let share = |i: usize| r.shares.map_or(String::new(), |s| format!("{:.4}", s[i]));
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{:.6e},{:.4},{},{:.5},{:.4},{:.2},{:.6},{},{}",
+            "{},{},{},{},{},{},{:.6e},{:.4},{},{:.5},{:.4},{:.2},{:.6},{},{},{},{},{}",
             r.family,
             r.case,
             r.param,
@@ -130,6 +150,9 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
             m.mean_flip,
             ms(0),
             ms(1),
+            share(0),
+            share(1),
+            share(2),
         );
     }
     out
@@ -138,16 +161,21 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
 /// Parses [`to_csv`] output back (for the ratchet and the table).
 pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    match lines.next() {
-        Some(h) if h.trim() == CSV_HEADER => {}
+    let fields = match lines.next() {
+        Some(h) if h.trim() == CSV_HEADER => 18,
+        Some(h) if h.trim() == CSV_HEADER_WITHOUT_SHARES => 15,
         _ => return Err("unexpected CSV header".to_owned()),
-    }
+    };
     lines
         .enumerate()
         .map(|(i, line)| {
             let f: Vec<&str> = line.split(',').collect();
-            if f.len() != 15 {
-                return Err(format!("line {}: {} fields, expected 15", i + 2, f.len()));
+            if f.len() != fields {
+                return Err(format!(
+                    "line {}: {} fields, expected {fields}",
+                    i + 2,
+                    f.len()
+                ));
             }
             let num = |k: usize| -> Result<f64, String> {
                 f[k].trim()
@@ -159,6 +187,11 @@ pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
                 .filter(|&k| !f[k].trim().is_empty())
                 .map(num)
                 .collect::<Result<Vec<_>, _>>()?;
+            let shares = if fields == 18 && !f[15].trim().is_empty() {
+                Some([num(15)?, num(16)?, num(17)?])
+            } else {
+                None
+            };
             Ok(Row {
                 family: f[0].to_owned(),
                 case: f[1].to_owned(),
@@ -176,6 +209,7 @@ pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
                     mean_flip: num(12)?,
                 },
                 ms,
+                shares,
             })
         })
         .collect()
@@ -393,11 +427,126 @@ Gouraud ≈ 9 k, flat ≈ 36 k; slopes about −1 (Phong), −0.8 to −1 (Goura
             ms(1),
         );
     }
+    out.push_str(&adaptive_section(rows));
     out.push_str(
         "\nExpected magnitudes at N = 32 (accuracy notes §6(2).7, ratcheted in \
 `cargo test -p xtask`): Phong ≤ 0.30 code interior RMSE, Gouraud ≤ 1.4, flat ≤ 3.6.\n\n\
 Model rows compare against the ray cast of the *same* mesh (interpolated normals), so they \
 measure interpolation and rasterization error only, not tessellation error.\n",
     );
+    out
+}
+
+/// The points an `adaptive` row is weighed against: the same family's
+/// points of `method` (for a model, only its own mesh).
+fn peers<'a>(rows: &'a [Row], of: &'a Row, method: &'a str) -> impl Iterator<Item = &'a Row> {
+    rows.iter().filter(move |p| {
+        p.method == method
+            && if of.family == "model" {
+                p.case == of.case
+            } else {
+                p.family == of.family
+            }
+    })
+}
+
+/// The adaptive method's section of the table: per case its shares, its
+/// error and time beside Phong's and Gouraud's on the same mesh, and the two
+/// goals of issue 6 checked against the sweep: faster than the fastest Phong
+/// point at least as accurate ("equal error"), more accurate than the most
+/// accurate Gouraud point at most as slow ("equal time"); 1-thread times.
+fn adaptive_section(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "\n## The adaptive method against Phong and Gouraud\n\n\
+Shares: of the triangles adaptive decided in the accuracy render (those with a visible sample), \
+the flat / Gouraud / Phong split. Error: interior code RMSE; ms: 1 thread, 512². \
+\"Phong at equal error\": the fastest Phong point of the same family (a model: the same mesh) \
+whose error is at most adaptive's; \"Gouraud at equal time\": the most accurate Gouraud point \
+no slower than adaptive. A verdict is only as good as the times: see the load above.\n\n\
+| case | triangles | flat / Gouraud / Phong | adaptive error, ms | Phong error, ms | Gouraud error, ms | Phong at equal error | faster? | Gouraud at equal time | more accurate? |\n\
+|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let (mut faster, mut sharper, mut timed) = (0, 0, 0);
+    for r in rows.iter().filter(|r| r.method == "adaptive") {
+        let error = r.metrics.interior_code_rmse;
+        let point = |p: Option<&Row>| {
+            p.map_or_else(
+                || "–".to_owned(),
+                |p| {
+                    let ms = p.ms.first().map_or("–".to_owned(), |v| format!("{v:.1}"));
+                    format!("{:.3}, {ms}", p.metrics.interior_code_rmse)
+                },
+            )
+        };
+        let same = |method: &str| rows.iter().find(|p| p.case == r.case && p.method == method);
+        let shares = r.shares.map_or("–".to_owned(), |s| {
+            format!(
+                "{:.0} / {:.0} / {:.0} %",
+                100.0 * s[0],
+                100.0 * s[1],
+                100.0 * s[2]
+            )
+        });
+        let (equal_error, equal_time) = match r.ms.first() {
+            Some(&ms) => {
+                timed += 1;
+                let phong = peers(rows, r, "phong")
+                    .filter(|p| p.metrics.interior_code_rmse <= error && !p.ms.is_empty())
+                    .min_by(|a, b| a.ms[0].total_cmp(&b.ms[0]));
+                let gouraud = peers(rows, r, "gouraud")
+                    .filter(|p| p.ms.first().is_some_and(|&t| t <= ms))
+                    .min_by(|a, b| {
+                        a.metrics
+                            .interior_code_rmse
+                            .total_cmp(&b.metrics.interior_code_rmse)
+                    });
+                let phong_cell = phong.map_or(("none".to_owned(), "–"), |p| {
+                    let win = ms < p.ms[0];
+                    faster += usize::from(win);
+                    (
+                        format!("{} ({:.1} ms)", p.case, p.ms[0]),
+                        if win { "yes" } else { "no" },
+                    )
+                });
+                let gouraud_cell = match gouraud {
+                    Some(g) => {
+                        let win = error < g.metrics.interior_code_rmse;
+                        sharper += usize::from(win);
+                        (
+                            format!("{} ({:.3})", g.case, g.metrics.interior_code_rmse),
+                            if win { "yes" } else { "no" },
+                        )
+                    }
+                    None => {
+                        // No Gouraud point is that fast: adaptive wins on time.
+                        sharper += 1;
+                        ("none as fast".to_owned(), "yes")
+                    }
+                };
+                (phong_cell, gouraud_cell)
+            }
+            None => (("–".to_owned(), "–"), ("–".to_owned(), "–")),
+        };
+        let _ = writeln!(
+            out,
+            "| {} | {} | {shares} | {} | {} | {} | {} | {} | {} | {} |",
+            r.case,
+            r.triangles,
+            point(Some(r)),
+            point(same("phong")),
+            point(same("gouraud")),
+            equal_error.0,
+            equal_error.1,
+            equal_time.0,
+            equal_time.1,
+        );
+    }
+    if timed > 0 {
+        let _ = writeln!(
+            out,
+            "\nAdaptive is faster than Phong at equal error on {faster} of {timed} points and more \
+accurate than Gouraud at equal time on {sharper} of {timed}."
+        );
+    }
     out
 }

@@ -122,7 +122,7 @@ fn the_committed_chart_meets_the_expected_magnitudes_at_n_32() {
 fn the_committed_chart_covers_the_whole_sweep() {
     let rows = from_csv(CHART).expect("docs/chart.csv parses");
     let full = super::sweep::Plan::full();
-    let cases = full.lat_long.len() + full.icosphere.len() + 2;
+    let cases = full.lat_long.len() + full.icosphere.len() + 3;
     assert_eq!(rows.len(), cases * super::VARIANTS.len());
     assert!(rows.iter().all(|r| r.ms.len() == 2), "every row is timed");
     for r in &rows {
@@ -151,14 +151,27 @@ fn csv_round_trips() {
             mean_flip: 0.057,
         },
         ms: vec![43.0, 22.5],
+        shares: None,
     };
     let untimed = Row {
         ms: Vec::new(),
         ..row.clone()
     };
-    let parsed = from_csv(&to_csv(&[row.clone(), untimed.clone()])).expect("parses");
-    assert_eq!(parsed, vec![row, untimed]);
+    let adaptive = Row {
+        method: "adaptive".to_owned(),
+        shares: Some([0.25, 0.625, 0.125]),
+        ..row.clone()
+    };
+    let rows = [row.clone(), untimed.clone(), adaptive.clone()];
+    let parsed = from_csv(&to_csv(&rows)).expect("parses");
+    assert_eq!(parsed, rows);
     assert!(from_csv("not,the,header\n").is_err());
+    // The header without the shares (the older baseline) still reads.
+    let old: String = to_csv(std::slice::from_ref(&row))
+        .lines()
+        .map(|l| l.rsplitn(4, ',').last().unwrap_or(l).to_owned() + "\n")
+        .collect();
+    assert_eq!(from_csv(&old).expect("old header parses"), vec![row]);
 }
 
 #[test]

@@ -3,6 +3,7 @@
 //! (`examples/frame.rs`).
 
 use glam::{Mat4, Vec3, Vec4};
+use lucerna_raster::ClipVertex;
 
 /// Target width.
 pub const WIDTH: u32 = 1920;
@@ -14,6 +15,19 @@ pub struct Scene {
     pub name: &'static str,
     pub positions: Vec<Vec4>,
     pub triangles: Vec<[u32; 3]>,
+}
+
+impl Scene {
+    /// The positions as vertices without varyings (the forward draws).
+    pub fn vertices(&self) -> Vec<ClipVertex<()>> {
+        self.positions
+            .iter()
+            .map(|&position| ClipVertex {
+                position,
+                varying: (),
+            })
+            .collect()
+    }
 }
 
 /// The benchmark camera: OpenGL perspective, looking down −z.
@@ -28,48 +42,19 @@ pub fn camera() -> Mat4 {
     proj * view
 }
 
-/// The anchors' UV sphere (radius 1 after fitting), seen from (0, 0, 3).
+/// The anchors' UV sphere (radius 1 after fitting, `lucerna_mesh`'s
+/// lat-long layout), seen from (0, 0, 3).
 pub fn sphere(name: &'static str, slices: u32, stacks: u32) -> Scene {
     let clip_from_world = camera();
-    let mut positions = vec![clip_from_world * Vec4::new(0.0, 1.0, 0.0, 1.0)];
-    for s in 1..stacks {
-        let theta = std::f32::consts::PI * s as f32 / stacks as f32;
-        for k in 0..slices {
-            let phi = std::f32::consts::TAU * k as f32 / slices as f32;
-            let p = Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                -theta.sin() * phi.sin(),
-            );
-            positions.push(clip_from_world * p.extend(1.0));
-        }
-    }
-    positions.push(clip_from_world * Vec4::new(0.0, -1.0, 0.0, 1.0));
-    let south = positions.len() as u32 - 1;
-    let ring = |s: u32, k: u32| 1 + (s - 1) * slices + k % slices;
-    let mut triangles = Vec::new();
-    for k in 0..slices {
-        triangles.push([0, ring(1, k), ring(1, k + 1)]);
-    }
-    for s in 1..stacks - 1 {
-        for k in 0..slices {
-            let (a, b, c, d) = (
-                ring(s, k),
-                ring(s, k + 1),
-                ring(s + 1, k),
-                ring(s + 1, k + 1),
-            );
-            triangles.push([a, c, d]);
-            triangles.push([a, d, b]);
-        }
-    }
-    for k in 0..slices {
-        triangles.push([south, ring(stacks - 1, k + 1), ring(stacks - 1, k)]);
-    }
+    let mesh = lucerna_mesh::shapes::uv_sphere(1.0, slices, stacks);
     Scene {
         name,
-        positions,
-        triangles,
+        positions: mesh
+            .positions()
+            .iter()
+            .map(|p| clip_from_world * p.extend(1.0))
+            .collect(),
+        triangles: mesh.indices().to_vec(),
     }
 }
 

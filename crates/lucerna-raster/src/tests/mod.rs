@@ -1,4 +1,5 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
+mod paths;
 mod support;
 mod watertight;

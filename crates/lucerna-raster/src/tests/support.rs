@@ -43,111 +43,25 @@ pub struct TestMesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
-/// Lat-long sphere with pole fans: `slices` around, `stacks` bands.
-pub fn uv_sphere(slices: u32, stacks: u32) -> TestMesh {
-    let mut positions = vec![DVec3::Z];
-    for s in 1..stacks {
-        let theta = std::f64::consts::PI * s as f64 / stacks as f64;
-        for k in 0..slices {
-            let phi = std::f64::consts::TAU * k as f64 / slices as f64;
-            positions.push(DVec3::new(
-                theta.sin() * phi.cos(),
-                theta.sin() * phi.sin(),
-                theta.cos(),
-            ));
+impl TestMesh {
+    fn from_mesh(mesh: &lucerna_mesh::Mesh) -> TestMesh {
+        TestMesh {
+            positions: mesh.positions().iter().map(|p| p.as_dvec3()).collect(),
+            triangles: mesh.indices().to_vec(),
         }
-    }
-    positions.push(-DVec3::Z);
-    let south = positions.len() as u32 - 1;
-    let ring = |s: u32, k: u32| 1 + (s - 1) * slices + k % slices;
-    let mut triangles = Vec::new();
-    for k in 0..slices {
-        triangles.push([0, ring(1, k), ring(1, k + 1)]);
-    }
-    for s in 1..stacks - 1 {
-        for k in 0..slices {
-            let (a, b, c, d) = (
-                ring(s, k),
-                ring(s, k + 1),
-                ring(s + 1, k),
-                ring(s + 1, k + 1),
-            );
-            triangles.push([a, c, d]);
-            triangles.push([a, d, b]);
-        }
-    }
-    for k in 0..slices {
-        triangles.push([south, ring(stacks - 1, k + 1), ring(stacks - 1, k)]);
-    }
-    TestMesh {
-        positions,
-        triangles,
     }
 }
 
-/// Icosphere: subdivided icosahedron, vertices on the unit sphere.
+/// Lat-long unit sphere with pole fans (`lucerna_mesh::shapes::uv_sphere`,
+/// closed by index): `slices` around, `stacks` bands.
+pub fn uv_sphere(slices: u32, stacks: u32) -> TestMesh {
+    TestMesh::from_mesh(&lucerna_mesh::shapes::uv_sphere(1.0, slices, stacks))
+}
+
+/// Icosphere (`lucerna_mesh::shapes::icosphere`): subdivided icosahedron,
+/// vertices on the unit sphere.
 pub fn icosphere(level: u32) -> TestMesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut positions: Vec<DVec3> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
-    .collect();
-    let mut triangles: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..level {
-        let mut cache = std::collections::HashMap::new();
-        let mut mid = |a: u32, b: u32, positions: &mut Vec<DVec3>| {
-            *cache.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                positions.push(((positions[a as usize] + positions[b as usize]) * 0.5).normalize());
-                positions.len() as u32 - 1
-            })
-        };
-        let mut next = Vec::with_capacity(triangles.len() * 4);
-        for [a, b, c] in triangles {
-            let ab = mid(a, b, &mut positions);
-            let bc = mid(b, c, &mut positions);
-            let ca = mid(c, a, &mut positions);
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        triangles = next;
-    }
-    TestMesh {
-        positions,
-        triangles,
-    }
+    TestMesh::from_mesh(&lucerna_mesh::shapes::icosphere(1.0, level))
 }
 
 /// Per-sample fragment counts of one draw, split by facing.

@@ -1,0 +1,155 @@
+//! The fast paths (8×8 blocks, 8-lane rows with `i32` lane stepping, the
+//! four-pixel deferred groups) against the per-sample reference walk: the
+//! same fragments with the same bits.
+
+use glam::{Vec3, Vec4};
+
+use super::support::Rng;
+use crate::raster::EdgeRule;
+use crate::{
+    Buffer2d, ClipVertex, CullMode, DepthTest, Fragment, Interpolation, RasterConfig, Rasterizer,
+    Visible,
+};
+
+/// Random triangles in perspective: small (a few px), medium, large (well
+/// over 2^15 px², the `i64` lane path), some through the near plane or far
+/// off-screen (clipped pieces), with a varying per vertex.
+fn scene(seed: u64, count: usize) -> (Vec<ClipVertex<Vec4>>, Vec<[u32; 3]>) {
+    let mut rng = Rng::new(seed);
+    let mut vertices = Vec::new();
+    for t in 0..count {
+        let size = [0.01, 0.1, 0.6, 3.0][t % 4];
+        let centre = Vec3::new(
+            rng.range(-1.2, 1.2) as f32,
+            rng.range(-1.2, 1.2) as f32,
+            rng.range(-6.0, -0.5) as f32,
+        );
+        for _ in 0..3 {
+            let p = centre
+                + size
+                    * Vec3::new(
+                        rng.range(-1.0, 1.0) as f32,
+                        rng.range(-1.0, 1.0) as f32,
+                        rng.range(-1.0, 1.0) as f32,
+                    );
+            // Perspective with near 0.1 far 20: clip = (x, y, a z + b, -z).
+            let (n, f) = (0.1f32, 20.0f32);
+            let position = Vec4::new(
+                p.x,
+                p.y * 1.7,
+                -(f + n) / (f - n) * p.z - 2.0 * f * n / (f - n),
+                -p.z,
+            );
+            let varying = Vec4::new(
+                rng.range(0.0, 1.0) as f32,
+                rng.range(-2.0, 2.0) as f32,
+                rng.range(0.0, 100.0) as f32,
+                t as f32,
+            );
+            vertices.push(ClipVertex { position, varying });
+        }
+    }
+    let triangles = crate::sequential_triangles(vertices.len());
+    (vertices, triangles)
+}
+
+type Pixel = Option<(Vec4, f32, u32, bool)>;
+
+fn forward(config: RasterConfig, rule: EdgeRule, seed: u64) -> (Buffer2d<Pixel>, u64) {
+    let (vertices, triangles) = scene(seed, 120);
+    let raster = Rasterizer::new(config).with_rule(rule);
+    let shader = |f: &Fragment<Vec4>| -> Option<Pixel> {
+        // Discard some fragments (by a pure function of the fragment).
+        (f.varying.w as u32 % 7 != 3).then_some(Some((
+            f.varying,
+            f.depth,
+            f.triangle,
+            f.front_facing,
+        )))
+    };
+    let mut target = Buffer2d::new(333, 217, None);
+    let stats = raster.draw(&vertices, &triangles, &shader, None, &mut target);
+    (target, stats.fragments_shaded)
+}
+
+fn deferred(rule: EdgeRule, seed: u64) -> Buffer2d<Option<(Vec3, f32, u32)>> {
+    let (vertices, triangles) = scene(seed, 120);
+    let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
+    let raster = Rasterizer::new(RasterConfig::default()).with_rule(rule);
+    let mut target = Buffer2d::new(333, 217, None);
+    raster.draw_deferred_x4(
+        &positions,
+        &triangles,
+        &|_, _, v: &Visible| Some((v.barycentric, v.depth, v.triangle)),
+        None,
+        &mut target,
+    );
+    target
+}
+
+fn configs() -> Vec<RasterConfig> {
+    let mut out = Vec::new();
+    for interpolation in [
+        Interpolation::Perspective,
+        Interpolation::NoPerspective,
+        Interpolation::Flat,
+    ] {
+        for (depth_test, cull) in [
+            (DepthTest::Less, CullMode::None),
+            (DepthTest::Always, CullMode::Back),
+            (DepthTest::GreaterEqual, CullMode::Front),
+        ] {
+            out.push(RasterConfig {
+                interpolation,
+                depth_test,
+                cull,
+                clear_depth: if depth_test == DepthTest::GreaterEqual {
+                    0.0
+                } else {
+                    1.0
+                },
+                ..RasterConfig::default()
+            });
+        }
+    }
+    out
+}
+
+#[test]
+fn fast_paths_give_the_per_sample_fragments_bit_for_bit() {
+    for seed in 1..4 {
+        for config in configs() {
+            let (fast, n_fast) = forward(config, EdgeRule::TopLeft, seed);
+            let (reference, n_ref) = forward(config, EdgeRule::TopLeftPerSample, seed);
+            assert_eq!(n_fast, n_ref, "{config:?}");
+            assert!(n_ref > 10_000, "{n_ref} fragments");
+            let differ = fast
+                .as_slice()
+                .iter()
+                .zip(reference.as_slice())
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(differ, 0, "seed {seed} {config:?}");
+        }
+        assert_eq!(
+            deferred(EdgeRule::TopLeft, seed),
+            deferred(EdgeRule::TopLeftPerSample, seed)
+        );
+    }
+}
+
+#[test]
+fn the_path_comparison_sees_a_coverage_change() {
+    // Negative test: the overflowing i32 evaluator loses coverage on the
+    // large triangles, and the comparison above sees it.
+    let config = RasterConfig::default();
+    let (broken, _) = forward(config, EdgeRule::I32FullEvaluation, 1);
+    let (reference, _) = forward(config, EdgeRule::TopLeftPerSample, 1);
+    let differ = broken
+        .as_slice()
+        .iter()
+        .zip(reference.as_slice())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differ > 100, "{differ}");
+}

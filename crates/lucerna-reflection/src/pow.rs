@@ -1,0 +1,472 @@
+//! The specular power `x^α`: one deterministic implementation, used by the
+//! scalar and the 4-lane model alike (so they agree bit for bit), instead of
+//! the platform's `powf`.
+//!
+//! `x^α = 2^(α·log2 x)`, evaluated in `f64` with range reduction on the
+//! exponent bits and short polynomials (Estrin's scheme, for a short
+//! dependency chain), branch-free and generic over [`Wide`] so that one lane
+//! (`f64`) and four ([`F64x4`], which the compiler keeps in SSE2 registers)
+//! run the same operations; the result is rounded to `f32` once, at the end.
+//! Only IEEE `+ − × ÷`, bit operations and exact conversions are used, so the
+//! result is the same on every platform, for every lane and every run.
+//!
+//! # Accuracy
+//!
+//! The `f64` evaluation is good to about 1e-10 relative over the model's
+//! domain (`x ∈ (0, 1]`, `α ∈ [0, 1e4]`, `|α·log2 x| ≤ 150`), far below `f32`
+//! resolution, so the result is `x^α` correctly rounded to `f32` except in
+//! rare near-ties: the relative error against `f64::powf` is at most 6.5e-8
+//! (half an `f32` ulp is up to 2^-24 = 5.96e-8; measured worst 5.97e-8)
+//! wherever the result is at least `1e-30`; the test
+//! `pow_is_within_its_documented_bound` pins it. Results below `2^-150`
+//! (which round to zero in `f32`) are 0.
+//!
+//! Why not `f32` arithmetic: `α·log2 x` reaches magnitude ~100 where the
+//! result is still ≥ 1e-30, and one `f32` rounding of it there is worth
+//! `100·ln 2·2^-24 ≈ 4e-6` relative in the result; the negative test shows
+//! such a pow failing the bound (measured 6.2e-6).
+
+use core::f64::consts::{LN_2, LOG2_E};
+use core::ops::{Add, Div, Mul, Sub};
+
+use glam::Vec4;
+
+/// `f64` lanes for [`pow_wide`]: `f64` itself, or [`F64x4`].
+pub(crate) trait Wide:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    /// The raw bits, one `u64` per lane.
+    type Bits: Copy;
+    /// `v` in every lane.
+    fn splat(v: f64) -> Self;
+    /// The IEEE bits of each lane.
+    fn to_bits(self) -> Self::Bits;
+    /// Each lane from its IEEE bits.
+    fn from_bits(bits: Self::Bits) -> Self;
+    /// `f` applied to each lane's bits (integer operations only).
+    fn map_bits(bits: Self::Bits, f: impl Fn(u64) -> u64) -> Self::Bits;
+    /// `f` applied to each lane's bits, giving an `f64` (table look-ups).
+    fn look_up(bits: Self::Bits, f: impl Fn(u64) -> f64) -> Self;
+    /// `if self < bound { self } else { bound }` per lane.
+    fn min(self, bound: f64) -> Self;
+    /// `if self > bound { self } else { bound }` per lane (so NaN gives `bound`).
+    fn max(self, bound: f64) -> Self;
+    /// `if self > bound { if_true } else { if_false }` per lane.
+    fn select_gt(self, bound: f64, if_true: Self, if_false: Self) -> Self;
+    /// `if self >= bound { if_true } else { if_false }` per lane (false for NaN).
+    fn select_ge(self, bound: f64, if_true: Self, if_false: Self) -> Self;
+}
+
+impl Wide for f64 {
+    type Bits = u64;
+    #[inline]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline]
+    fn to_bits(self) -> u64 {
+        f64::to_bits(self)
+    }
+    #[inline]
+    fn from_bits(bits: u64) -> Self {
+        f64::from_bits(bits)
+    }
+    #[inline]
+    fn map_bits(bits: u64, f: impl Fn(u64) -> u64) -> u64 {
+        f(bits)
+    }
+    #[inline]
+    fn look_up(bits: u64, f: impl Fn(u64) -> f64) -> Self {
+        f(bits)
+    }
+    #[inline]
+    fn min(self, bound: f64) -> Self {
+        if self < bound { self } else { bound }
+    }
+    #[inline]
+    fn max(self, bound: f64) -> Self {
+        if self > bound { self } else { bound }
+    }
+    #[inline]
+    fn select_gt(self, bound: f64, if_true: Self, if_false: Self) -> Self {
+        if self > bound { if_true } else { if_false }
+    }
+    #[inline]
+    fn select_ge(self, bound: f64, if_true: Self, if_false: Self) -> Self {
+        if self >= bound { if_true } else { if_false }
+    }
+}
+
+/// Four `f64` lanes, each operation applied lane by lane exactly as on one
+/// `f64` (plain arrays, which the compiler turns into SSE2 `pd` operations).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct F64x4(pub(crate) [f64; 4]);
+
+impl F64x4 {
+    /// The four `f32` lanes of `v`, widened exactly.
+    #[inline]
+    pub(crate) fn from_vec4(v: Vec4) -> Self {
+        Self(v.to_array().map(f64::from))
+    }
+
+    /// Each lane rounded to the nearest `f32`.
+    #[inline]
+    pub(crate) fn to_vec4(self) -> Vec4 {
+        Vec4::from_array(self.0.map(|x| x as f32))
+    }
+
+    #[inline]
+    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let (a, b) = (self.0, other.0);
+        Self([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+    }
+}
+
+macro_rules! f64x4_op {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl $trait for F64x4 {
+            type Output = Self;
+            #[inline]
+            fn $method(self, other: Self) -> Self {
+                self.zip(other, |a, b| a $op b)
+            }
+        }
+    };
+}
+f64x4_op!(Add, add, +);
+f64x4_op!(Sub, sub, -);
+f64x4_op!(Mul, mul, *);
+f64x4_op!(Div, div, /);
+
+impl Wide for F64x4 {
+    type Bits = [u64; 4];
+    #[inline]
+    fn splat(v: f64) -> Self {
+        Self([v; 4])
+    }
+    #[inline]
+    fn to_bits(self) -> [u64; 4] {
+        self.0.map(f64::to_bits)
+    }
+    #[inline]
+    fn from_bits(bits: [u64; 4]) -> Self {
+        Self(bits.map(f64::from_bits))
+    }
+    #[inline]
+    fn map_bits(bits: [u64; 4], f: impl Fn(u64) -> u64) -> [u64; 4] {
+        bits.map(f)
+    }
+    #[inline]
+    fn look_up(bits: [u64; 4], f: impl Fn(u64) -> f64) -> Self {
+        Self(bits.map(f))
+    }
+    #[inline]
+    fn min(self, bound: f64) -> Self {
+        Self(self.0.map(|a| <f64 as Wide>::min(a, bound)))
+    }
+    #[inline]
+    fn max(self, bound: f64) -> Self {
+        Self(self.0.map(|a| <f64 as Wide>::max(a, bound)))
+    }
+    #[inline]
+    fn select_gt(self, bound: f64, if_true: Self, if_false: Self) -> Self {
+        let (a, t, f) = (self.0, if_true.0, if_false.0);
+        Self([0, 1, 2, 3].map(|i| if a[i] > bound { t[i] } else { f[i] }))
+    }
+    #[inline]
+    fn select_ge(self, bound: f64, if_true: Self, if_false: Self) -> Self {
+        let (a, t, f) = (self.0, if_true.0, if_false.0);
+        Self([0, 1, 2, 3].map(|i| if a[i] >= bound { t[i] } else { f[i] }))
+    }
+}
+
+/// The bits of √½: `x`'s bits minus these split `x = z·2^k` with
+/// `z ∈ [√½, √2)`, and their top four mantissa bits pick a sub-interval.
+const SQRT_HALF_BITS: u64 = 0x3fe6_a09e_667f_3bcd;
+
+/// Per sub-interval `i` of `z ∈ [√½, √2)` (16 of equal width in the bits):
+/// `(1/c, −log2(1/c))` for `c` its midpoint (`c = 1` for the one that
+/// contains 1, so that `x` near 1 loses nothing), `−log2` correctly rounded
+/// (generated with 200-bit arithmetic; `log2_table_is_consistent` checks it).
+/// Then `|z/c − 1| ≤ 0.04`.
+#[rustfmt::skip]
+const LOG2_TABLE: [(f64, f64); 16] = [
+    (f64::from_bits(0x3ff62362d2d996ff), f64::from_bits(0xbfddfb603190cde8)),
+    (f64::from_bits(0x3ff5387df431f3ff), f64::from_bits(0xbfda12d0deeafbec)),
+    (f64::from_bits(0x3ff4604b51df14ee), f64::from_bits(0xbfd652e534bd83a3)),
+    (f64::from_bits(0x3ff398a55b4e7c87), f64::from_bits(0xbfd2b870f604dab0)),
+    (f64::from_bits(0x3ff2dfb788c82650), f64::from_bits(0xbfce8146e8c4ac84)),
+    (f64::from_bits(0x3ff233eff3c6537b), f64::from_bits(0xbfc7d1f499250d13)),
+    (f64::from_bits(0x3ff193f3e6ed96e0), f64::from_bits(0xbfc15e6ce8b02ef4)),
+    (f64::from_bits(0x3ff0fe96b526099a), f64::from_bits(0xbfb6454c86554991)),
+    (f64::from_bits(0x3ff072d254b2fde0), f64::from_bits(0xbfa46bf16e89719e)),
+    (f64::from_bits(0x3ff0000000000000), f64::from_bits(0x0000000000000000)),
+    (f64::from_bits(0x3fede4c262921dcf), f64::from_bits(0x3fb925f95d6cce18)),
+    (f64::from_bits(0x3fec3e982b34b14f), f64::from_bits(0x3fc70d90928df58a)),
+    (f64::from_bits(0x3feac49267376f56), f64::from_bits(0x3fd07c078ab86c96)),
+    (f64::from_bits(0x3fe9701cc0584fc5), f64::from_bits(0x3fd53094acc22e98)),
+    (f64::from_bits(0x3fe83be1c47c479d), f64::from_bits(0x3fd9aab683cf7f93)),
+    (f64::from_bits(0x3fe72382d6da170f), f64::from_bits(0x3fddefd4d524980b)),
+];
+
+/// `bits(2^(j/32)) − (j << 47)`, j = 0..32 (200-bit arithmetic, correctly
+/// rounded; `exp2_table_is_consistent` checks it): adding `m << 47` for an
+/// integer `m` with `m mod 32 = j` gives the bits of `2^(m/32)`.
+#[rustfmt::skip]
+const EXP2_TABLE: [u64; 32] = [
+    0x3ff0000000000000,
+    0x3fefd9b0d3158574,
+    0x3fefb5586cf9890f,
+    0x3fef9301d0125b51,
+    0x3fef72b83c7d517b,
+    0x3fef54873168b9aa,
+    0x3fef387a6e756238,
+    0x3fef1e9df51fdee1,
+    0x3fef06fe0a31b715,
+    0x3feef1a7373aa9cb,
+    0x3feedea64c123422,
+    0x3feece086061892d,
+    0x3feebfdad5362a27,
+    0x3feeb42b569d4f82,
+    0x3feeab07dd485429,
+    0x3feea47eb03a5585,
+    0x3feea09e667f3bcd,
+    0x3fee9f75e8ec5f74,
+    0x3feea11473eb0187,
+    0x3feea589994cce13,
+    0x3feeace5422aa0db,
+    0x3feeb737b0cdc5e5,
+    0x3feec49182a3f090,
+    0x3feed503b23e255d,
+    0x3feee89f995ad3ad,
+    0x3feeff76f2fb5e47,
+    0x3fef199bdd85529c,
+    0x3fef3720dcef9069,
+    0x3fef5818dcfba487,
+    0x3fef7c97337b9b5f,
+    0x3fefa4afa2a490da,
+    0x3fefd0765b6e4540,
+];
+
+/// 1.5·2^52/32: adding and subtracting it rounds an f64 of magnitude < 2^46
+/// to the nearest multiple of 1/32 (ties to even) in the default rounding
+/// mode, and leaves 32 times that in the low bits of the sum.
+const SHIFT: f64 = 211_106_232_532_992.0;
+
+/// `x^alpha` for `x` in (0, 1] and finite `alpha ≥ 0` (the specular lobe).
+///
+/// `pow(x, 0) = 1` (also for `x = 0`), `pow(1, α) = 1`, and the result lies
+/// in [0, 1]. Outside that domain it is still deterministic and never NaN:
+/// the sign of `x` is ignored, `x = 0` gives 0 for `α > 0`, and results
+/// beyond `2^128` are `+inf` (so are those for an infinite or NaN `x` with
+/// `α > 0`).
+#[inline]
+pub(crate) fn pow(x: f32, alpha: f32) -> f32 {
+    pow_wide(f64::from(x), f64::from(alpha)) as f32
+}
+
+/// [`pow`] before the final rounding, per lane.
+///
+/// `log2 x = k + log2 c + log2(1 + r)` with `x = z·2^k`, `c` from
+/// [`LOG2_TABLE`] and `r = z/c − 1` (a degree-7 series, |r| ≤ 0.04, leaves
+/// 2e-11 relative); `2^y = 2^(m/32) · e^t` with `m` the integer nearest
+/// `32y`, `2^(m/32)` from [`EXP2_TABLE`] and `|t| ≤ ln 2/64` (Taylor to t⁴
+/// leaves 2e-12). Polynomials by Estrin's scheme (short dependency chains).
+#[inline]
+pub(crate) fn pow_wide<W: Wide>(x: W, alpha: f64) -> W {
+    let splat = W::splat;
+    let bits = x.to_bits();
+    let offset = W::map_bits(bits, |b| b.wrapping_sub(SQRT_HALF_BITS));
+    // k + 1024 ∈ [1, 2048] as an f64, exactly, by the 2^52 trick.
+    let k = W::from_bits(W::map_bits(offset, |t| {
+        ((t >> 52).wrapping_add(1024) & 0xfff) | 0x4330_0000_0000_0000
+    })) - splat(4_503_599_627_370_496.0 + 1024.0);
+    let z = W::from_bits(W::map_bits(bits, |b| {
+        b.wrapping_sub(b.wrapping_sub(SQRT_HALF_BITS) & 0xfff0_0000_0000_0000)
+    }));
+    let inverse_c = W::look_up(offset, |t| LOG2_TABLE[(t >> 48) as usize & 15].0);
+    let log2_c = W::look_up(offset, |t| LOG2_TABLE[(t >> 48) as usize & 15].1);
+    let r = z * inverse_c - splat(1.0);
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let series = (splat(LOG2_E) + r * splat(-LOG2_E / 2.0))
+        + r2 * (splat(LOG2_E / 3.0) + r * splat(-LOG2_E / 4.0))
+        + r4 * ((splat(LOG2_E / 5.0) + r * splat(-LOG2_E / 6.0)) + r2 * splat(LOG2_E / 7.0));
+    let log2_x = (k + log2_c) + r * series;
+    let y = splat(alpha) * log2_x;
+    // Clamped into [−151, 129] (NaN to −151) so the bits below stay valid;
+    // the clamped lanes are replaced at the end.
+    let clamped = y.min(129.0).max(-151.0);
+    let shifted = clamped + splat(SHIFT);
+    let t = (clamped - (shifted - splat(SHIFT))) * splat(LN_2);
+    let scale = W::from_bits(W::map_bits(shifted.to_bits(), |m| {
+        EXP2_TABLE[m as usize & 31].wrapping_add(m << 47)
+    }));
+    let t2 = t * t;
+    let exp_t = (splat(1.0) + t)
+        + t2 * ((splat(1.0 / 2.0) + t * splat(1.0 / 6.0)) + t2 * splat(1.0 / 24.0));
+    let power = exp_t * scale;
+    let power = y.select_gt(128.0, splat(f64::INFINITY), power);
+    y.select_ge(-150.0, power, splat(0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::SQRT_2;
+
+    /// The documented bound on `|pow(x, α) − x^α| / x^α` (with `x^α` from
+    /// `f64::powf`) for `x ∈ (0, 1]`, `α ∈ [0, 1e4]` and `x^α ≥ 1e-30`: a
+    /// little over half an `f32` ulp (2^-24 = 5.96e-8), i.e. correct rounding
+    /// up to near-ties.
+    const RELATIVE_ERROR_BOUND: f64 = 6.5e-8;
+
+    /// The worst relative error of `candidate` against `f64::powf` over a
+    /// deterministic sweep of x ∈ (0, 1] (uniform, near 1, and geometric
+    /// down to 1e-30) and α ∈ [0, 1e4] (the model's special values and a
+    /// geometric sweep), where the exact result is ≥ 1e-30; and whether every
+    /// result below that stays in [0, 1e-30·(1 + bound)].
+    fn worst_error(candidate: impl Fn(f32, f32) -> f32) -> (f64, bool) {
+        let mut xs: Vec<f32> = (1..=2000).map(|i| i as f32 / 2000.0).collect();
+        xs.extend((1..=2000).map(|i| 1.0 - i as f32 * 1e-7));
+        xs.extend((1..=2000).map(|i| 1.0 - i as f32 * 3e-5));
+        xs.extend((0..=300).map(|i| 10f32.powf(-0.1 * i as f32)));
+        xs.extend([
+            f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            1.0 - f32::EPSILON / 2.0,
+        ]);
+        let mut alphas = vec![0.0f32, 1.0, 2.0, 7.5, 32.0, 64.0, 1e4];
+        alphas.extend((0..=160).map(|i| 10f32.powf(-4.0 + 0.05 * i as f32)));
+        let mut worst = 0.0f64;
+        let mut small_ok = true;
+        for &alpha in &alphas {
+            for &x in &xs {
+                let exact = f64::from(x).powf(f64::from(alpha));
+                let got = f64::from(candidate(x, alpha));
+                if exact >= 1e-30 {
+                    worst = worst.max((got - exact).abs() / exact);
+                } else {
+                    small_ok &= (0.0..=1e-30 * (1.0 + RELATIVE_ERROR_BOUND)).contains(&got);
+                }
+            }
+        }
+        (worst, small_ok)
+    }
+
+    #[test]
+    fn pow_is_within_its_documented_bound() {
+        let (worst, small_ok) = worst_error(pow);
+        println!("pow: worst relative error {worst:e}");
+        assert!(
+            worst <= RELATIVE_ERROR_BOUND,
+            "worst relative error {worst:e}"
+        );
+        assert!(small_ok);
+        // Negative test: the obvious all-f32 exp2(α·log2 x) fails the bound
+        // (its product α·log2 x is rounded to f32).
+        let (crude, _) = worst_error(|x, alpha| (alpha * x.log2()).exp2());
+        println!("all-f32 exp2(α·log2 x): worst relative error {crude:e}");
+        assert!(crude > RELATIVE_ERROR_BOUND * 10.0, "crude pow: {crude:e}");
+        // And so does the same f64 scheme with a log series one term short.
+        let short = |x: f32, alpha: f32| {
+            let x = f64::from(x);
+            let bits = x.to_bits();
+            let e = ((bits >> 52) & 0x7ff) as i32 - 1023;
+            let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+            let (m, e) = if m > SQRT_2 { (m * 0.5, e + 1) } else { (m, e) };
+            let s = (m - 1.0) / (m + 1.0);
+            let z = s * s;
+            let log2_x = f64::from(e) + 2.0 * s * (1.0 + z / 3.0) * LOG2_E;
+            (f64::from(alpha) * log2_x).exp2() as f32
+        };
+        let (short_error, _) = worst_error(short);
+        println!("short log series: worst relative error {short_error:e}");
+        assert!(
+            short_error > RELATIVE_ERROR_BOUND,
+            "short series: {short_error:e}"
+        );
+    }
+
+    #[test]
+    fn log2_table_is_consistent() {
+        for (i, &(inverse_c, log2_c)) in LOG2_TABLE.iter().enumerate() {
+            let lo = f64::from_bits(SQRT_HALF_BITS + ((i as u64) << 48));
+            let hi = f64::from_bits(SQRT_HALF_BITS + ((i as u64 + 1) << 48));
+            // 1/c lies inside the sub-interval's reciprocal range, and
+            // z/c − 1 stays within ±0.04 over it.
+            assert!(lo * inverse_c <= 1.0 && hi * inverse_c >= 1.0, "{i}");
+            assert!((lo * inverse_c - 1.0).abs() < 0.04 && (hi * inverse_c - 1.0).abs() < 0.04);
+            // −log2(1/c) to within an ulp of the platform's log2.
+            let expected = -inverse_c.log2();
+            assert!(
+                (log2_c - expected).abs() <= f64::EPSILON * expected.abs(),
+                "{i}"
+            );
+        }
+    }
+
+    #[test]
+    fn exp2_table_is_consistent() {
+        for (j, &bits) in EXP2_TABLE.iter().enumerate() {
+            let value = f64::from_bits(bits + ((j as u64) << 47));
+            let expected = (j as f64 / 32.0).exp2();
+            assert!((value - expected).abs() <= f64::EPSILON * expected, "{j}");
+        }
+    }
+
+    /// The 4-lane pow is the scalar one, lane by lane, bit for bit.
+    #[test]
+    fn four_lanes_equal_one_lane() {
+        use core::f32::consts::FRAC_1_SQRT_2;
+        let next_up = |x: f32| f32::from_bits(x.to_bits() + 1);
+        let xs = [
+            1e-30,
+            1e-5,
+            0.1,
+            0.5,
+            FRAC_1_SQRT_2,
+            next_up(FRAC_1_SQRT_2),
+            0.9,
+            0.99,
+            0.999_999,
+            1.0,
+        ];
+        for alpha in [0.0, 0.5, 1.0, 7.5, 64.0, 1e4, f32::MAX] {
+            for chunk in xs.windows(4) {
+                let four =
+                    pow_wide(F64x4::from_vec4(Vec4::from_slice(chunk)), f64::from(alpha)).to_vec4();
+                for (i, &x) in chunk.iter().enumerate() {
+                    assert_eq!(four[i].to_bits(), pow(x, alpha).to_bits(), "{x}^{alpha}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn pow_special_values() {
+        for x in [1e-30, 0.25, 0.5, 0.999, 1.0] {
+            assert_eq!(pow(x, 0.0), 1.0);
+            assert_eq!(pow(x, 1.0), x, "{x}");
+        }
+        for alpha in [0.0, 1.0, 7.5, 1e4, f32::MAX] {
+            assert_eq!(pow(1.0, alpha), 1.0);
+        }
+        assert_eq!(pow(0.5, 2.0), 0.25);
+        assert_eq!(pow(0.5, 149.0), f32::from_bits(1));
+        assert_eq!(pow(0.5, 151.0), 0.0);
+        assert_eq!(pow(0.0, 0.0), 1.0);
+        assert_eq!(pow(0.0, 3.0), 0.0);
+        assert_eq!(pow(f32::NAN, 3.0), f32::INFINITY);
+        assert_eq!(pow(f32::INFINITY, 3.0), f32::INFINITY);
+        assert_eq!(pow(1.0 - f32::EPSILON, f32::MAX), 0.0);
+        assert_eq!(pow(2.0, 200.0), f32::INFINITY);
+        // Monotone in α for a fixed x (a sample).
+        let mut previous = 1.0;
+        for i in 0..=1000 {
+            let p = pow(0.99, i as f32 * 0.7);
+            assert!(p <= previous);
+            previous = p;
+        }
+    }
+}
