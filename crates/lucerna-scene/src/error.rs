@@ -9,10 +9,15 @@ use std::path::{Path, PathBuf};
 /// `Display` writes `<file>: <problem>`, or `<file>:<line>:<column>: <problem>`
 /// where the position is known (TOML syntax and type errors, OBJ lines).
 /// Lines and columns count from 1; columns count characters, not bytes.
+/// When the file with the problem is one another file refers to (an OBJ's
+/// MTL library), the referring file follows the position:
+/// `<mtl>:<line>:<column> (material library of <obj>): <problem>`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SceneError {
     file: PathBuf,
     position: Option<(usize, usize)>,
+    /// The file that refers to `file`, and what `file` is to it.
+    referrer: Option<(PathBuf, &'static str)>,
     problem: String,
 }
 
@@ -22,6 +27,7 @@ impl SceneError {
         SceneError {
             file: file.to_path_buf(),
             position: None,
+            referrer: None,
             problem: problem.into(),
         }
     }
@@ -36,6 +42,7 @@ impl SceneError {
         SceneError {
             file: file.to_path_buf(),
             position: Some((line, column)),
+            referrer: None,
             problem: problem.into(),
         }
     }
@@ -51,6 +58,13 @@ impl SceneError {
         SceneError::at(file, line, column, problem)
     }
 
+    /// The same error, in a file that `referrer` refers to as its `role`
+    /// (e.g. "material library").
+    pub(crate) fn referred_to_by(mut self, referrer: &Path, role: &'static str) -> SceneError {
+        self.referrer = Some((referrer.to_path_buf(), role));
+        self
+    }
+
     /// The file the problem is in (a scene file, a model, or a file a model
     /// refers to, such as an MTL library or a glTF buffer).
     #[must_use]
@@ -64,6 +78,13 @@ impl SceneError {
         self.position
     }
 
+    /// The file that refers to [`SceneError::file`], where the problem is
+    /// in a referred file (the OBJ whose MTL library is malformed).
+    #[must_use]
+    pub fn referred_from(&self) -> Option<&Path> {
+        self.referrer.as_ref().map(|(path, _)| path.as_path())
+    }
+
     /// The problem in words, without the file name.
     #[must_use]
     pub fn problem(&self) -> &str {
@@ -73,15 +94,14 @@ impl SceneError {
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.position {
-            Some((line, column)) => write!(
-                f,
-                "{}:{line}:{column}: {}",
-                self.file.display(),
-                self.problem
-            ),
-            None => write!(f, "{}: {}", self.file.display(), self.problem),
+        write!(f, "{}", self.file.display())?;
+        if let Some((line, column)) = self.position {
+            write!(f, ":{line}:{column}")?;
         }
+        if let Some((referrer, role)) = &self.referrer {
+            write!(f, " ({role} of {})", referrer.display())?;
+        }
+        write!(f, ": {}", self.problem)
     }
 }
 
@@ -125,5 +145,12 @@ mod tests {
         assert_eq!(e.to_string(), "a/b.toml:3:7: bad");
         let e = SceneError::new(Path::new("m.obj"), "missing");
         assert_eq!(e.to_string(), "m.obj: missing");
+        let e = SceneError::at(Path::new("m.mtl"), 2, 6, "bad")
+            .referred_to_by(Path::new("m.obj"), "material library");
+        assert_eq!(e.to_string(), "m.mtl:2:6 (material library of m.obj): bad");
+        assert_eq!(e.referred_from(), Some(Path::new("m.obj")));
+        let e = SceneError::new(Path::new("m.mtl"), "bad")
+            .referred_to_by(Path::new("m.obj"), "material library");
+        assert_eq!(e.to_string(), "m.mtl (material library of m.obj): bad");
     }
 }

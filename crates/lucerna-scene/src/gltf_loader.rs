@@ -83,8 +83,17 @@ const MAX_ACCESSOR_COUNT: usize = 1 << 28;
 
 /// Loads a `.gltf` or `.glb` file from its bytes; external buffers are read
 /// relative to `file`'s folder.
+///
+/// A file named `.glb` must start with the GLB magic `glTF`; a `.gltf` file
+/// is read as GLB when it starts with the magic, else as JSON.
 pub(crate) fn load_gltf(file: &Path, bytes: &[u8]) -> Result<LoadedModel, SceneError> {
     let is_glb = bytes.starts_with(b"glTF");
+    let named_glb = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    if named_glb && !is_glb {
+        return Err(SceneError::new(file, not_glb(bytes)));
+    }
     if is_glb {
         check_glb_header(file, bytes)?;
     }
@@ -118,15 +127,7 @@ pub(crate) fn load_gltf(file: &Path, bytes: &[u8]) -> Result<LoadedModel, SceneE
         .map_err(|e| SceneError::new(file, format!("malformed glTF: {e}")))?;
     let gltf::Gltf { document, blob } = gltf;
     let folder = file.parent().unwrap_or(Path::new("."));
-    let buffers = gltf::import_buffers(&document, Some(folder), blob).map_err(|e| {
-        let problem = match e {
-            gltf::Error::Base64(e) => {
-                format!("glTF buffer: a data: URI is not valid base64 ({e})")
-            }
-            e => format!("glTF buffer: {e}"),
-        };
-        SceneError::new(file, problem)
-    })?;
+    let buffers = import_buffers(file, folder, &document, blob)?;
 
     let mut loader = Loader {
         file,
@@ -176,6 +177,101 @@ pub(crate) fn load_gltf(file: &Path, bytes: &[u8]) -> Result<LoadedModel, SceneE
     }
     model.notes.extend(loader.noted);
     Ok(model)
+}
+
+/// The problem with a `.glb` file that does not start with the magic `glTF`.
+fn not_glb(bytes: &[u8]) -> String {
+    if bytes.is_empty() {
+        return "not a GLB file (the file is empty)".to_owned();
+    }
+    let magic = &bytes[..bytes.len().min(4)];
+    format!(
+        "not a GLB file (bad magic \"{}\", expected \"glTF\")",
+        magic.escape_ascii()
+    )
+}
+
+/// Reads every buffer's data (the GLB's BIN chunk, a data: URI, or a file
+/// relative to `folder`), one at a time so that a failure names the buffer
+/// and its URI.
+fn import_buffers(
+    file: &Path,
+    folder: &Path,
+    document: &gltf::Document,
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<gltf::buffer::Data>, SceneError> {
+    let mut buffers = Vec::with_capacity(document.buffers().len());
+    for buffer in document.buffers() {
+        let index = buffer.index();
+        let source = buffer.source();
+        if let gltf::buffer::Source::Uri(uri) = source
+            && !uri.contains(':')
+            && !percent_decodes_to_utf8(uri)
+        {
+            // The gltf crate would unwrap the decoding.
+            return Err(SceneError::new(
+                file,
+                format!("buffer {index}: the URI '{uri}' does not percent-decode to UTF-8"),
+            ));
+        }
+        let data = gltf::buffer::Data::from_source_and_blob(
+            buffer.source(),
+            Some(folder),
+            &mut blob,
+        )
+        .map_err(|e| {
+            let problem = match (e, source) {
+                (gltf::Error::Base64(e), _) => {
+                    format!("buffer {index}: the data: URI is not valid base64 ({e})")
+                }
+                (gltf::Error::Io(e), gltf::buffer::Source::Uri(uri)) => {
+                    format!("buffer {index}: cannot read '{uri}': {e}")
+                }
+                (gltf::Error::MissingBlob, _) => format!(
+                    "buffer {index}: refers to the GLB's binary chunk, but the file has none"
+                ),
+                (gltf::Error::UnsupportedScheme, gltf::buffer::Source::Uri(uri)) => {
+                    format!("buffer {index}: unsupported URI scheme in '{uri}'")
+                }
+                (e, _) => format!("buffer {index}: {e}"),
+            };
+            SceneError::new(file, problem)
+        })?;
+        if data.len() < buffer.length() {
+            return Err(SceneError::new(
+                file,
+                format!(
+                    "buffer {index}: byteLength is {}, but its data has {} bytes",
+                    buffer.length(),
+                    data.len()
+                ),
+            ));
+        }
+        buffers.push(data);
+    }
+    Ok(buffers)
+}
+
+/// Whether `uri`, with its `%XX` escapes decoded, is UTF-8 (as the gltf
+/// crate's decoding of a relative URI requires).
+fn percent_decodes_to_utf8(uri: &str) -> bool {
+    let bytes = uri.as_bytes();
+    let mut decoded = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        let hex = |k: usize| bytes.get(k).and_then(|&b| char::from(b).to_digit(16));
+        match (bytes[i], hex(i + 1), hex(i + 2)) {
+            (b'%', Some(high), Some(low)) => {
+                decoded.push(u8::try_from(high * 16 + low).unwrap_or(u8::MAX));
+                i += 3;
+            }
+            (b, _, _) => {
+                decoded.push(b);
+                i += 1;
+            }
+        }
+    }
+    std::str::from_utf8(&decoded).is_ok()
 }
 
 /// A primitive's mesh and the index of its material.

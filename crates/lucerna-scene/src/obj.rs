@@ -10,7 +10,8 @@
 //!
 //! A missing MTL library is a **warning** (a note; the objects get the
 //! default material): models are often passed around without it. A present
-//! but malformed MTL library is an **error**.
+//! but malformed MTL library is an **error** that names the MTL (with the
+//! line and column) and the OBJ that refers to it.
 
 use std::cell::RefCell;
 use std::io::Cursor;
@@ -44,7 +45,7 @@ pub(crate) fn load_obj_source(file: &Path, text: &str) -> Result<LoadedModel, Sc
             located().unwrap_or_else(|| SceneError::new(file, format!("malformed OBJ: {e}")))
         })?;
     if let Some(error) = mtl_error.into_inner() {
-        return Err(error);
+        return Err(error.referred_to_by(file, "material library"));
     }
     let mut notes = notes.into_inner();
     let tobj_materials = materials.unwrap_or_default();

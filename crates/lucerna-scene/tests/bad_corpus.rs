@@ -25,7 +25,7 @@ const ERRORS: &[(&str, &str)] = &[
     ),
     (
         "bad-base64.gltf",
-        ": glTF buffer: a data: URI is not valid base64 (Invalid byte 33, offset 8.)",
+        ": buffer 0: the data: URI is not valid base64 (Invalid byte 33, offset 8.)",
     ),
     (
         "short-buffer.gltf",
@@ -87,24 +87,25 @@ const ERRORS: &[(&str, &str)] = &[
         "unknown-method.toml",
         ":2:10: unknown variant `toon`, expected one of `flat`, `gouraud`, `phong`, `adaptive`",
     ),
-    // Known gap (for lucerna-scene): the message does not name the missing
-    // buffer file (`gone.bin`).
     (
         "missing-buffer.gltf",
-        ": glTF buffer: No such file or directory (os error 2)",
+        ": buffer 0: cannot read 'gone.bin': No such file or directory (os error 2)",
     ),
-    // Known gap (for lucerna-scene): a .glb whose magic is not `glTF` is
-    // parsed as glTF JSON; "not a GLB file" would be clearer.
-    ("bad-magic.glb", ":1:1: malformed glTF JSON: expected value"),
+    (
+        "bad-magic.glb",
+        ": not a GLB file (bad magic \"glTX\", expected \"glTF\")",
+    ),
     ("empty.obj", ": the OBJ file has no faces"),
     ("not-utf8.toml", ": not UTF-8 text (byte 21)"),
 ];
 
 /// Corpus files whose error is in a file they refer to: (the file given,
-/// the file the error names, the problem).
-const REFERRED_ERRORS: &[(&str, &str, &str)] = &[(
+/// the file the error is in, the problem). The message names both:
+/// `<referred file>:<line>:<column> (<role> of <file given>): <problem>`.
+const REFERRED_ERRORS: &[(&str, &str, &str, &str)] = &[(
     "malformed-mtl.obj",
     "malformed.mtl",
+    "material library",
     ":2:6: malformed MTL: Kd value 'zero' is not a finite number",
 )];
 
@@ -138,16 +139,22 @@ fn every_bad_file_gives_its_documented_error() {
 
 #[test]
 fn an_error_in_a_referred_file_names_that_file() {
-    for (name, named, problem) in REFERRED_ERRORS {
+    for (name, named, role, problem) in REFERRED_ERRORS {
         let path = bad(name);
         let result = std::panic::catch_unwind(|| load(&path));
         let Ok(Err(e)) = result else {
             panic!("{name}: loaded or panicked");
         };
         assert_eq!(e.file(), bad(named), "{name}");
+        assert_eq!(e.referred_from(), Some(path.as_path()), "{name}");
+        let (position, problem) = problem.split_at(problem.find(": ").unwrap());
         assert_eq!(
             e.to_string(),
-            format!("{}{problem}", bad(named).display()),
+            format!(
+                "{}{position} ({role} of {}){problem}",
+                bad(named).display(),
+                path.display()
+            ),
             "{name}"
         );
     }
@@ -209,7 +216,7 @@ fn every_corpus_file_is_listed_and_documented() {
         .iter()
         .chain(WARNINGS)
         .map(|(n, _)| *n)
-        .chain(REFERRED_ERRORS.iter().flat_map(|(n, m, _)| [*n, *m]))
+        .chain(REFERRED_ERRORS.iter().flat_map(|(n, m, _, _)| [*n, *m]))
         .chain(["missing-texture.mtl", "missing-model.toml"])
         .collect();
     listed.sort_unstable();

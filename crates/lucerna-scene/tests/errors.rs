@@ -169,8 +169,9 @@ fn malformed_mtl_is_an_error_with_its_line() {
     assert_eq!(
         load_error(&obj),
         format!(
-            "{}:2:1: malformed MTL: Kd needs 3 numbers, found 2",
-            mtl.display()
+            "{}:2:1 (material library of {}): malformed MTL: Kd needs 3 numbers, found 2",
+            mtl.display(),
+            obj.display()
         )
     );
     let mtl = dir.write("nan.mtl", "newmtl red\nNs nan\n");
@@ -178,8 +179,9 @@ fn malformed_mtl_is_an_error_with_its_line() {
     assert_eq!(
         load_error(&obj),
         format!(
-            "{}:2:4: malformed MTL: Ns value 'nan' is not a finite number",
-            mtl.display()
+            "{}:2:4 (material library of {}): malformed MTL: Ns value 'nan' is not a finite number",
+            mtl.display(),
+            obj.display()
         )
     );
 }
@@ -525,7 +527,62 @@ fn gltf_missing_buffer_file() {
     let end = start + text[start..].find('"').unwrap();
     let text = format!("{}gone.bin{}", &text[..start], &text[end..]);
     let (e, path) = gltf_error("buffer", &text);
-    assert!(e.starts_with(&format!("{path}: glTF buffer: ")), "{e}");
+    assert_eq!(
+        e,
+        format!("{path}: buffer 0: cannot read 'gone.bin': No such file or directory (os error 2)")
+    );
+}
+
+#[test]
+fn gltf_buffer_uri_that_does_not_percent_decode() {
+    // `%FF` decodes to a byte that is not UTF-8: an error, not a panic.
+    let text = gltf(GOOD, [0, 1, 2], "", "");
+    let start = text.find("\"uri\": \"").unwrap() + 8;
+    let end = start + text[start..].find('"').unwrap();
+    let text = format!("{}%FF.bin{}", &text[..start], &text[end..]);
+    let result = std::panic::catch_unwind(|| gltf_error("percent", &text));
+    let (e, path) = result.expect("no panic");
+    assert!(e.starts_with(&format!("{path}: buffer 0: ")), "{e}");
+}
+
+#[test]
+fn gltf_buffer_shorter_than_its_byte_length() {
+    let text = gltf(GOOD, [0, 1, 2], "", "");
+    assert!(text.contains(r#""byteLength": 44, "uri""#));
+    let text = text.replace(r#""byteLength": 44, "uri""#, r#""byteLength": 64, "uri""#);
+    let (e, path) = gltf_error("length", &text);
+    assert_eq!(
+        e,
+        format!("{path}: buffer 0: byteLength is 64, but its data has 44 bytes")
+    );
+}
+
+#[test]
+fn a_glb_must_start_with_its_magic() {
+    let dir = Scratch::new("magic");
+    let path = dir.write("empty.glb", b"");
+    assert_eq!(
+        load_error(&path),
+        format!("{}: not a GLB file (the file is empty)", path.display())
+    );
+    let path = dir.write("json.glb", b"{\"asset\": {\"version\": \"2.0\"}}");
+    assert_eq!(
+        load_error(&path),
+        format!(
+            "{}: not a GLB file (bad magic \"{{\\\"as\", expected \"glTF\")",
+            path.display()
+        )
+    );
+    // Negative control: the same JSON named .gltf is read as JSON (and
+    // fails later, for having nothing to draw).
+    let path = dir.write("json.gltf", b"{\"asset\": {\"version\": \"2.0\"}}");
+    assert_eq!(
+        load_error(&path),
+        format!(
+            "{}: the glTF scene has no triangles to draw",
+            path.display()
+        )
+    );
 }
 
 #[test]

@@ -57,9 +57,12 @@ pub struct Frame {
     pub linear: Option<Buffer2d<Vec3>>,
     /// Per-stage wall-clock times.
     pub timings: StageTimings,
-    /// [`crate::Method::Adaptive`] only: how many triangles it gave flat,
-    /// Gouraud and Phong shading, in that order (they sum to the triangle
-    /// count). `None` for the other methods.
+    /// [`crate::Method::Adaptive`] only: how many of the triangles it
+    /// decided (those with a visible sample; the method decides a triangle
+    /// at its first visible pixel) it gave flat, Gouraud and Phong shading,
+    /// in that order. They sum to the number of triangles with a visible
+    /// sample, not to the scene's triangle count. `None` for the other
+    /// methods.
     pub adaptive_counts: Option<[u64; 3]>,
 }
 

@@ -1,13 +1,16 @@
 //! Where the reflection model and the shading methods fail, measured and
 //! pinned (docs/failure-modes.md): Gouraud losing a highlight inside a face
-//! and adaptive keeping it (item 1), flat shading's facet steps against
-//! triangle count (2), averaged normals smearing a cube (3), Phong without
-//! renormalisation (4), grazing light and n·v < 0, lit back faces (7), a
-//! light on or inside the surface, steep attenuation, shininess 0 and 10⁴,
-//! colours above 1 (8). Every frame is rendered through the public API at a
-//! small size; the item 7 and 8 frames must be finite, non-negative, within
-//! [0, 1] and identical when rendered again. Numbers: `cargo test -p
-//! lucerna-shading --test failure_modes -- --nocapture`.
+//! and adaptive keeping it (item 1), flat shading's facet steps and
+//! Gouraud's slope breaks (Mach bands) against triangle count (2), averaged
+//! normals smearing a cube (3), Phong without renormalisation (4), grazing
+//! light and n·v < 0, lit back faces (7), a light on or inside the surface,
+//! steep attenuation, shininess 0 and 10⁴, colours above 1 (8), and huge
+//! triangles through the near plane lit per vertex (10). Every frame is
+//! rendered through the public API at a small size; the item 7 and 8 frames
+//! must be finite, non-negative, within [0, 1] and identical when rendered
+//! again. Numbers: `cargo test -p lucerna-shading --test failure_modes --
+//! --nocapture`; the pictures of items 4, 5 and 8: the same with
+//! `LUCERNA_DOCS_PICTURES=$PWD/docs` and the filter `picture`.
 
 use glam::{Mat4, Vec3};
 use lucerna_mesh::shapes;
@@ -837,4 +840,387 @@ fn averaged_normals_smear_a_cube_and_crease_aware_normals_keep_its_faces() {
     // rounding). Averaged normals: each face shades like part of a sphere.
     assert!(rows[0].iter().chain(&rows[1]).all(|&r| r <= 1), "{rows:?}");
     assert!(rows[2].iter().chain(&rows[3]).all(|&r| r >= 20), "{rows:?}");
+}
+
+// ------------------------------------------------------ item 2 (Mach bands)
+
+/// Item 2's sphere lit by a point light at the eye, so that every visible
+/// point has n·l > 0 and no terminator (a true kink of the clamped cosine)
+/// crosses the view: the only slope breaks left are the method's own.
+fn mach_scene(slices: u32) -> Scene {
+    let mut s = facet_scene(slices);
+    let eye = s.camera.unwrap().eye;
+    s.lights = vec![
+        Light::new(
+            LightKind::Point {
+                position: eye,
+                attenuation: Attenuation::NONE,
+            },
+            Vec3::ZERO,
+            Vec3::ONE,
+            Vec3::ZERO,
+        )
+        .unwrap(),
+    ];
+    s
+}
+
+/// Second differences of the linear grey value (linear codes, 255 · value,
+/// unquantised f32) along rows and columns, at pixels whose 5 × 5
+/// neighbourhood is all inside the sphere, sorted ascending. Inside a
+/// Gouraud triangle the colour is (nearly) affine and |Δ²| ≈ 0; where an
+/// edge crosses, |Δ²| is the change of slope across it, codes per pixel.
+fn second_differences(s: &Scene, method: Method) -> Vec<f32> {
+    let options = RenderOptions {
+        width: FACET_SIZE,
+        height: FACET_SIZE,
+        method,
+        background: Vec3::new(0.0, 0.0, 1.0),
+        ..RenderOptions::default()
+    };
+    let frame = render_linear(s, &options);
+    let linear = frame.linear.expect("linear frame").into_vec();
+    let (w, h) = (i64::from(FACET_SIZE), i64::from(FACET_SIZE));
+    let covered = |x: i64, y: i64| {
+        x >= 0 && y >= 0 && x < w && y < h && {
+            let p = frame.pixels[(y * w + x) as usize];
+            p[0] == p[2]
+        }
+    };
+    let inside = |x: i64, y: i64| (-2..=2).all(|dy| (-2..=2).all(|dx| covered(x + dx, y + dy)));
+    let value = |x: i64, y: i64| 255.0 * linear[(y * w + x) as usize].y;
+    let mut out = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            if inside(x, y) {
+                let v = 2.0 * value(x, y);
+                out.push((value(x - 1, y) - v + value(x + 1, y)).abs());
+                out.push((value(x, y - 1) - v + value(x, y + 1)).abs());
+            }
+        }
+    }
+    out.sort_by(f32::total_cmp);
+    out
+}
+
+#[test]
+fn gouraud_slope_breaks_across_edges_shrink_as_one_over_the_segment_count() {
+    let mut gouraud = Vec::new();
+    let mut phong_median = Vec::new();
+    for n in [8u32, 16, 32, 64] {
+        let s = mach_scene(n);
+        let g = second_differences(&s, Method::Gouraud);
+        let p = second_differences(&s, Method::Phong);
+        let (g_max, g_median) = (g[g.len() - 1], g[g.len() / 2]);
+        let (p_max, p_median) = (p[p.len() - 1], p[p.len() / 2]);
+        println!(
+            "item 2 (Mach bands), {FACET_SIZE}x{FACET_SIZE}, uv sphere {n} x {} ({} triangles), \
+             point light at the eye, |second difference| of linear codes: gouraud max {g_max:.2} \
+             p99 {:.2} median {g_median:.4}; phong max {p_max:.2} p99 {:.2} median {p_median:.4}",
+            n / 2,
+            s.triangle_count(),
+            g[g.len() * 99 / 100],
+            p[p.len() * 99 / 100],
+        );
+        gouraud.push((f64::from(n), f64::from(g_max)));
+        phong_median.push((f64::from(n), f64::from(p_median)));
+        // Inside Gouraud's triangles the colour is nearly affine: the
+        // typical |Δ²| is well below the smooth image's curvature (Phong).
+        assert!(g_median * 2.0 < p_median, "{g_median} vs {p_median}");
+    }
+    let rate = log_log_slope(&gouraud);
+    let control = log_log_slope(&phong_median);
+    println!(
+        "item 2 (Mach bands): Gouraud's largest slope break ∝ N^{rate:.2}; \
+         Phong's median |Δ²| (the smooth shading's curvature) ∝ N^{control:.2}"
+    );
+    // The slope break across Gouraud's edges: falling at every N, about as
+    // 1/N (edge length × curvature of the shading), above 3 codes/px even at
+    // N = 64.
+    assert!(gouraud.windows(2).all(|w| w[1].1 < w[0].1), "{gouraud:?}");
+    assert!((-1.3..=-0.6).contains(&rate), "{rate}");
+    assert!(gouraud.iter().all(|&(_, k)| k > 3.0), "{gouraud:?}");
+    // Negative control: the curvature of the smooth image does not depend
+    // on N, so the same rate check fails on it.
+    assert!(!(-1.3..=-0.6).contains(&control), "{control}");
+}
+
+// ------------------------------------------------- pictures (items 5, 8)
+
+/// Lays out panels of `w × h` RGBA pixels in a grid (`rows[r][c]`) and, with
+/// `LUCERNA_DOCS_PICTURES=<dir>` set, writes it to `<dir>/<name>`.
+fn write_sheet(name: &str, w: u32, h: u32, rows: &[Vec<Vec<[u8; 4]>>]) {
+    let Some(dir) = std::env::var_os("LUCERNA_DOCS_PICTURES") else {
+        return;
+    };
+    let columns = rows.iter().map(Vec::len).max().unwrap_or(0) as u32;
+    let mut sheet = image::RgbImage::new(columns * w, rows.len() as u32 * h);
+    for (r, row) in rows.iter().enumerate() {
+        for (c, pixels) in row.iter().enumerate() {
+            for (i, p) in pixels.iter().enumerate() {
+                let (x, y) = (i as u32 % w, i as u32 / w);
+                sheet.put_pixel(
+                    c as u32 * w + x,
+                    r as u32 * h + y,
+                    image::Rgb([p[0], p[1], p[2]]),
+                );
+            }
+        }
+    }
+    let path = std::path::Path::new(&dir).join(name);
+    sheet.save(&path).unwrap();
+    println!("wrote {}", path.display());
+}
+
+/// |a − b| × 4 per channel, opaque.
+fn difference_x4(a: &[[u8; 4]], b: &[[u8; 4]]) -> Vec<[u8; 4]> {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| {
+            let d = |c: usize| (u32::from(a[c].abs_diff(b[c])) * 4).min(255) as u8;
+            [d(0), d(1), d(2), 255]
+        })
+        .collect()
+}
+
+/// Item 5's picture (`compare-affine-interpolation.png`): a long floor of
+/// 2 × 8 × 8 triangles (5-unit cells) under a point light near it, Gouraud
+/// with perspective-correct | affine interpolation of the vertex colours |
+/// |difference| × 4, 256 × 192 each. The floor also reaches behind the eye
+/// (item 10: it is clipped at the near plane, not mirrored). Without the
+/// variable it checks that affine interpolation moves the colours visibly
+/// and that the two agree on a fronto-parallel plane (where w is constant).
+#[test]
+fn affine_interpolation_picture() {
+    let (w, h) = (256u32, 192u32);
+    let light = Light::new(
+        LightKind::Point {
+            position: Vec3::new(0.0, 0.8, 8.0),
+            attenuation: Attenuation::new(1.0, 0.0, 0.05).unwrap(),
+        },
+        Vec3::splat(0.05),
+        Vec3::new(1.0, 0.85, 0.6),
+        Vec3::ONE,
+    )
+    .unwrap();
+    let mut s = scene(
+        shapes::plane(40.0, 8),
+        Material::new(
+            Vec3::splat(0.05),
+            Vec3::new(0.3, 0.5, 0.8),
+            Vec3::splat(0.6),
+            20.0,
+            Vec3::ZERO,
+        )
+        .unwrap(),
+        vec![light],
+        Vec3::new(0.0, 1.5, 16.0),
+    );
+    if let Some(c) = s.camera.as_mut() {
+        c.target = Vec3::new(0.0, 0.0, 6.0);
+        c.fov_y_degrees = 60.0;
+        c.near = 0.1;
+        c.far = 100.0;
+    }
+    let options = RenderOptions {
+        width: w,
+        height: h,
+        method: Method::Gouraud,
+        background: Vec3::new(0.02, 0.02, 0.03),
+        ..RenderOptions::default()
+    };
+    let perspective = render_variant(&s, &options, Variant::Standard).pixels;
+    let affine = render_variant(&s, &options, Variant::AffineInterpolation).pixels;
+    let difference = difference_x4(&perspective, &affine);
+    let largest = difference.iter().map(|p| p[2] / 4).max().unwrap();
+    let moved = difference.iter().filter(|p| p[2] >= 16).count();
+    println!(
+        "item 5 picture, receding floor {w}x{h}, Gouraud: affine vs perspective-correct, \
+         largest blue difference {largest} codes, {moved} px differ by >= 4 codes"
+    );
+    assert!(largest >= 20 && moved > 1000, "{largest} {moved}");
+    // Control: seen straight on (constant w) the two interpolations agree.
+    if let Some(c) = s.camera.as_mut() {
+        c.eye = Vec3::new(0.0, 30.0, 0.0);
+        c.up = Vec3::NEG_Z;
+    }
+    let straight = difference_x4(
+        &render_variant(&s, &options, Variant::Standard).pixels,
+        &render_variant(&s, &options, Variant::AffineInterpolation).pixels,
+    );
+    let straight_largest = straight.iter().map(|p| p[2] / 4).max().unwrap();
+    println!(
+        "item 5 picture, control, floor seen straight on: largest difference {straight_largest}"
+    );
+    assert!(straight_largest <= 1, "{straight_largest}");
+    write_sheet(
+        "compare-affine-interpolation.png",
+        w,
+        h,
+        &[vec![perspective, affine, difference]],
+    );
+}
+
+/// Item 8's picture (`compare-extreme-parameters.png`): one row per case of
+/// the item 8 tests, columns flat | Gouraud | Phong, 128 × 96 each: a point
+/// light lying on a plane (Gouraud's bright spot), shininess 0 (a flat
+/// wash), shininess 10⁴ (the highlight missed), Ld = 10 (clamped to white).
+#[test]
+fn extreme_parameters_picture() {
+    let (w, h) = (128u32, 96u32);
+    let on = Light::new(
+        LightKind::Point {
+            position: Vec3::ZERO,
+            attenuation: Attenuation::new(1.0, 0.0, 1.0).unwrap(),
+        },
+        Vec3::ZERO,
+        Vec3::ONE,
+        Vec3::ONE,
+    )
+    .unwrap();
+    let point = |color: f32| {
+        Light::new(
+            LightKind::Point {
+                position: Vec3::new(1.0, 1.0, 2.0),
+                attenuation: Attenuation::NONE,
+            },
+            Vec3::ZERO,
+            Vec3::splat(color),
+            Vec3::splat(color),
+        )
+        .unwrap()
+    };
+    let eye = Vec3::new(0.0, 0.0, 3.5);
+    let sphere =
+        |m: Material, light: Light| scene(shapes::uv_sphere(1.0, 24, 12), m, vec![light], eye);
+    let cases = [
+        scene(
+            shapes::plane(4.0, 16),
+            material(0.0, 0.8, 0.5, 16.0),
+            vec![on],
+            Vec3::new(0.0, 3.0, 0.5),
+        ),
+        sphere(material(0.0, 0.0, 0.5, 0.0), point(1.0)),
+        sphere(material(0.0, 0.0, 1.0, 1e4), point(1.0)),
+        sphere(material(0.0, 0.8, 0.0, 1.0), point(10.0)),
+    ];
+    let rows: Vec<Vec<Vec<[u8; 4]>>> = cases
+        .iter()
+        .map(|s| {
+            Method::ALL
+                .into_iter()
+                .map(|method| {
+                    let options = RenderOptions {
+                        width: w,
+                        height: h,
+                        method,
+                        background: Vec3::new(0.02, 0.02, 0.03),
+                        ..RenderOptions::default()
+                    };
+                    render(s, &options).pixels
+                })
+                .collect()
+        })
+        .collect();
+    // The rows show what the tests measure: Gouraud alone lights the plane,
+    // Ld = 10 saturates to 255.
+    let brightest = |p: &[[u8; 4]]| p.iter().map(|p| p[0]).max().unwrap();
+    let plane: Vec<u8> = rows[0].iter().map(|p| brightest(p)).collect();
+    println!("item 8 picture: brightest code on the plane flat/gouraud/phong {plane:?}");
+    assert!(
+        plane[0] < 10 && plane[2] < 10 && plane[1] > 200,
+        "{plane:?}"
+    );
+    assert!(rows[3].iter().all(|p| brightest(p) == 255));
+    write_sheet("compare-extreme-parameters.png", w, h, &rows);
+}
+
+// ------------------------------------------------------------- item 10
+
+/// `assets/scenes/near-plane.toml`'s floor without the sphere: one square
+/// of `size` units split into `subdivisions²` cells, seen from 1 unit above.
+fn near_plane_scene(size: f32, subdivisions: u32) -> Scene {
+    let light = Light::new(
+        LightKind::Point {
+            position: Vec3::new(1.5, 2.5, 2.0),
+            attenuation: Attenuation::new(1.0, 0.0, 0.05).unwrap(),
+        },
+        Vec3::splat(0.2),
+        Vec3::ONE,
+        Vec3::ONE,
+    )
+    .unwrap();
+    let material = Material::new(
+        Vec3::splat(0.05),
+        Vec3::new(0.45, 0.5, 0.55),
+        Vec3::splat(0.5),
+        40.0,
+        Vec3::ZERO,
+    )
+    .unwrap();
+    let mut s = scene(
+        shapes::plane(size, subdivisions),
+        material,
+        vec![light],
+        Vec3::new(0.0, 1.0, 4.0),
+    );
+    if let Some(c) = s.camera.as_mut() {
+        c.target = Vec3::new(0.0, 0.4, 0.0);
+        c.fov_y_degrees = 60.0;
+        c.near = 0.05;
+        c.far = 1e5;
+    }
+    s
+}
+
+#[test]
+fn huge_triangles_are_drawn_whole_but_lit_only_per_pixel() {
+    let (w, h) = (256u32, 192u32);
+    // The floor point under the bottom-centre pixel, ~2.5 units from the
+    // light, in both floors.
+    let probe = (h - 12) * w + w / 2;
+    let mut rows = Vec::new();
+    for (size, subdivisions) in [(2e6f32, 1u32), (40.0, 40)] {
+        let s = near_plane_scene(size, subdivisions);
+        let codes: Vec<(u8, usize)> = Method::ALL
+            .into_iter()
+            .map(|method| {
+                let options = RenderOptions {
+                    width: w,
+                    height: h,
+                    method,
+                    background: Vec3::new(0.0, 0.0, 1.0),
+                    ..RenderOptions::default()
+                };
+                let f = render(&s, &options);
+                // Floor pixels: not the blue background.
+                let covered = f.pixels.iter().filter(|p| p[..3] != [0, 0, 255]).count();
+                (f.pixels[probe as usize][1], covered)
+            })
+            .collect();
+        println!(
+            "item 10, floor {size} units in {subdivisions}² cells, {w}x{h}, eye 1 unit above: \
+             green code at the bottom-centre pixel and covered pixels, flat/gouraud/phong {codes:?}"
+        );
+        rows.push(codes);
+    }
+    let (huge, fine) = (&rows[0], &rows[1]);
+    // Drawn whole: the huge floor covers the same pixels with every method,
+    // more than the fine floor (which ends 20 units away, below the
+    // horizon).
+    assert!(
+        huge.iter().all(|&(_, c)| c == huge[0].1 && c > fine[0].1),
+        "{rows:?}"
+    );
+    // Lit only per pixel: flat lights the face centroid and Gouraud the
+    // vertices, ~10⁶ units from the light (attenuated to nothing), so the
+    // near floor is ambient-dark; Phong lights each pixel and matches the
+    // fine floor within a few codes.
+    assert!(
+        huge[2].0 >= 100 && huge[2].0.abs_diff(fine[2].0) <= 4,
+        "{rows:?}"
+    );
+    assert!(huge[0].0 < 40 && huge[1].0 < 40, "{rows:?}");
+    // Negative control: on the fine floor flat and Gouraud light it too.
+    assert!(fine[0].0 >= 80 && fine[1].0 >= 80, "{rows:?}");
 }

@@ -128,8 +128,10 @@ fn every_bad_file_fails_with_one_error_line_and_writes_nothing() {
 #[test]
 fn an_error_in_a_referred_mtl_names_the_mtl_and_writes_nothing() {
     // `malformed-mtl.obj` is fine; its `malformed.mtl` is not: the one
-    // `error:` line names the MTL (the file with the problem).
+    // `error:` line names the MTL (the file with the problem) and the OBJ
+    // that refers to it.
     let input = bad("malformed-mtl.obj");
+    let mtl = bad("malformed.mtl");
     let dir = tempfile::tempdir().unwrap();
     for command in ["render", "compare", "info"] {
         let mut args = vec![command, input.to_str().unwrap()];
@@ -138,7 +140,15 @@ fn an_error_in_a_referred_mtl_names_the_mtl_and_writes_nothing() {
         }
         let o = lucerna(&args, dir.path());
         assert_clean_failure(&o, "malformed.mtl");
-        assert!(stderr(&o).contains(":2:6: malformed MTL: Kd value 'zero'"));
+        assert_eq!(
+            stderr(&o).trim_end(),
+            format!(
+                "error: {}:2:6 (material library of {}): malformed MTL: Kd value 'zero' is not a finite number",
+                mtl.display(),
+                input.display()
+            ),
+            "{command}"
+        );
         assert_eq!(entries(dir.path()), Vec::<String>::new(), "{command}");
     }
 }
