@@ -22,6 +22,26 @@ use lucerna_shading::{
 const W: u32 = 64;
 const H: u32 = 48;
 
+/// A point light with its attenuation and ambient, diffuse and specular colours.
+fn point_light(
+    position: Vec3,
+    attenuation: Attenuation,
+    ambient: Vec3,
+    diffuse: Vec3,
+    specular: Vec3,
+) -> Light {
+    Light::new(
+        LightKind::Point {
+            position,
+            attenuation,
+        },
+        ambient,
+        diffuse,
+        specular,
+    )
+    .unwrap()
+}
+
 fn material(ka: f32, kd: f32, ks: f32, shininess: f32) -> Material {
     Material::new(
         Vec3::splat(ka),
@@ -205,16 +225,13 @@ fn a_back_face_seen_one_sided_is_lit_with_its_front_normal() {
 #[test]
 fn a_light_on_or_inside_the_surface() {
     let m = material(0.0, 0.8, 0.5, 16.0);
-    let on = Light::new(
-        LightKind::Point {
-            position: Vec3::ZERO,
-            attenuation: Attenuation::new(1.0, 0.0, 1.0).unwrap(),
-        },
+    let on = point_light(
+        Vec3::ZERO,
+        Attenuation::new(1.0, 0.0, 1.0).unwrap(),
         Vec3::ZERO,
         Vec3::ONE,
         Vec3::ONE,
-    )
-    .unwrap();
+    );
     // d = 0 exactly at the shaded point: the direction to the light is zero.
     let eye = Vec3::new(0.0, 3.0, 0.5);
     let at = shade(&m, &[on], Specular::Reflect, Vec3::ZERO, Vec3::Y, eye);
@@ -254,16 +271,13 @@ fn a_light_on_or_inside_the_surface() {
 #[test]
 fn steep_attenuation_shininess_extremes_and_colours_above_one() {
     let point = |attenuation: Attenuation, color: f32| {
-        Light::new(
-            LightKind::Point {
-                position: Vec3::new(1.0, 1.0, 2.0),
-                attenuation,
-            },
+        point_light(
+            Vec3::new(1.0, 1.0, 2.0),
+            attenuation,
             Vec3::ZERO,
             Vec3::splat(color),
             Vec3::splat(color),
         )
-        .unwrap()
     };
     let eye = Vec3::new(0.0, 0.0, 3.5);
     let sphere =
@@ -625,16 +639,13 @@ fn flat_shading_steps_shrink_as_one_over_the_segment_count() {
 /// y, one point light) with `material` instead of the file's and `slices` ×
 /// `slices / 2` segments.
 fn lowpoly_sphere_scene(material: Material, slices: u32) -> Scene {
-    let light = Light::new(
-        LightKind::Point {
-            position: Vec3::new(1.6, 2.1, 3.0),
-            attenuation: Attenuation::NONE,
-        },
+    let light = point_light(
+        Vec3::new(1.6, 2.1, 3.0),
+        Attenuation::NONE,
         Vec3::splat(0.2),
         Vec3::ONE,
         Vec3::ONE,
-    )
-    .unwrap();
+    );
     let mut s = scene(
         shapes::uv_sphere(1.0, slices, slices / 2),
         material,
@@ -850,18 +861,13 @@ fn averaged_normals_smear_a_cube_and_crease_aware_normals_keep_its_faces() {
 fn mach_scene(slices: u32) -> Scene {
     let mut s = facet_scene(slices);
     let eye = s.camera.unwrap().eye;
-    s.lights = vec![
-        Light::new(
-            LightKind::Point {
-                position: eye,
-                attenuation: Attenuation::NONE,
-            },
-            Vec3::ZERO,
-            Vec3::ONE,
-            Vec3::ZERO,
-        )
-        .unwrap(),
-    ];
+    s.lights = vec![point_light(
+        eye,
+        Attenuation::NONE,
+        Vec3::ZERO,
+        Vec3::ONE,
+        Vec3::ZERO,
+    )];
     s
 }
 
@@ -993,16 +999,13 @@ fn difference_x4(a: &[[u8; 4]], b: &[[u8; 4]]) -> Vec<[u8; 4]> {
 #[test]
 fn affine_interpolation_picture() {
     let (w, h) = (256u32, 192u32);
-    let light = Light::new(
-        LightKind::Point {
-            position: Vec3::new(0.0, 0.8, 8.0),
-            attenuation: Attenuation::new(1.0, 0.0, 0.05).unwrap(),
-        },
+    let light = point_light(
+        Vec3::new(0.0, 0.8, 8.0),
+        Attenuation::new(1.0, 0.0, 0.05).unwrap(),
         Vec3::splat(0.05),
         Vec3::new(1.0, 0.85, 0.6),
         Vec3::ONE,
-    )
-    .unwrap();
+    );
     let mut s = scene(
         shapes::plane(40.0, 8),
         Material::new(
@@ -1068,27 +1071,21 @@ fn affine_interpolation_picture() {
 #[test]
 fn extreme_parameters_picture() {
     let (w, h) = (128u32, 96u32);
-    let on = Light::new(
-        LightKind::Point {
-            position: Vec3::ZERO,
-            attenuation: Attenuation::new(1.0, 0.0, 1.0).unwrap(),
-        },
+    let on = point_light(
+        Vec3::ZERO,
+        Attenuation::new(1.0, 0.0, 1.0).unwrap(),
         Vec3::ZERO,
         Vec3::ONE,
         Vec3::ONE,
-    )
-    .unwrap();
+    );
     let point = |color: f32| {
-        Light::new(
-            LightKind::Point {
-                position: Vec3::new(1.0, 1.0, 2.0),
-                attenuation: Attenuation::NONE,
-            },
+        point_light(
+            Vec3::new(1.0, 1.0, 2.0),
+            Attenuation::NONE,
             Vec3::ZERO,
             Vec3::splat(color),
             Vec3::splat(color),
         )
-        .unwrap()
     };
     let eye = Vec3::new(0.0, 0.0, 3.5);
     let sphere =
@@ -1140,16 +1137,13 @@ fn extreme_parameters_picture() {
 /// `assets/scenes/near-plane.toml`'s floor without the sphere: one square
 /// of `size` units split into `subdivisions²` cells, seen from 1 unit above.
 fn near_plane_scene(size: f32, subdivisions: u32) -> Scene {
-    let light = Light::new(
-        LightKind::Point {
-            position: Vec3::new(1.5, 2.5, 2.0),
-            attenuation: Attenuation::new(1.0, 0.0, 0.05).unwrap(),
-        },
+    let light = point_light(
+        Vec3::new(1.5, 2.5, 2.0),
+        Attenuation::new(1.0, 0.0, 0.05).unwrap(),
         Vec3::splat(0.2),
         Vec3::ONE,
         Vec3::ONE,
-    )
-    .unwrap();
+    );
     let material = Material::new(
         Vec3::splat(0.05),
         Vec3::new(0.45, 0.5, 0.55),
