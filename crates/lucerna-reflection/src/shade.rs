@@ -620,14 +620,17 @@ mod tests {
         let normals = [Vec3::Y, Vec3::new(0.6, 0.8, 0.0), Vec3::NEG_Y, Vec3::ZERO];
         let bits = |v: Vec3| v.to_array().map(f32::to_bits);
         for mode in [Specular::Reflect, Specular::Halfway] {
-            let four = shade_x4(
-                &m,
-                &lights,
-                mode,
-                Vec3x4::from_array(points),
-                Vec3x4::from_array(normals),
-                eye,
-            );
+            let lanes = |normals: [Vec3; 4]| {
+                shade_x4(
+                    &m,
+                    &lights,
+                    mode,
+                    Vec3x4::from_array(points),
+                    Vec3x4::from_array(normals),
+                    eye,
+                )
+            };
+            let four = lanes(normals);
             for i in 0..4 {
                 let one = shade(&m, &lights, mode, points[i], normals[i], eye);
                 assert_eq!(bits(four.lane(i)), bits(one), "{mode:?} lane {i}");
@@ -635,14 +638,7 @@ mod tests {
             // Lane 1's normal 1e-5 off in x changes its colour bits.
             let mut nudged = normals;
             nudged[1].x += 1e-5;
-            let moved = shade_x4(
-                &m,
-                &lights,
-                mode,
-                Vec3x4::from_array(points),
-                Vec3x4::from_array(nudged),
-                eye,
-            );
+            let moved = lanes(nudged);
             assert_ne!(bits(moved.lane(1)), bits(four.lane(1)), "{mode:?}");
             assert_eq!(
                 bits(moved.lane(0)),
