@@ -9,6 +9,17 @@ use lucerna_raster::{
     ProvokingVertex, RasterConfig, Rasterizer, Visible, sequential_triangles,
 };
 
+/// Clip-space positions as vertices with no attributes.
+fn without_varyings(positions: &[Vec4]) -> Vec<ClipVertex<()>> {
+    positions
+        .iter()
+        .map(|&position| ClipVertex {
+            position,
+            varying: (),
+        })
+        .collect()
+}
+
 fn no_depth() -> RasterConfig {
     RasterConfig {
         depth_test: DepthTest::Always,
@@ -30,13 +41,7 @@ fn clip_from_window(x: f64, y: f64, size: u32) -> Vec4 {
 fn counts(raster: &Rasterizer, clip: &[Vec4], triangles: &[[u32; 3]], size: u32) -> Vec<u32> {
     let n = (size * size) as usize;
     let hits: Vec<AtomicU32> = (0..n).map(|_| AtomicU32::new(0)).collect();
-    let vertices: Vec<ClipVertex<()>> = clip
-        .iter()
-        .map(|&position| ClipVertex {
-            position,
-            varying: (),
-        })
-        .collect();
+    let vertices = without_varyings(clip);
     let shader = |f: &Fragment<()>| -> Option<u8> {
         assert!(f.depth.is_finite() && (0.0..=1.0).contains(&f.depth));
         hits[(f.y * size + f.x) as usize].fetch_add(1, Ordering::Relaxed);
@@ -447,13 +452,7 @@ fn depth_winner(config: RasterConfig, first: f32, second: f32) -> u32 {
         [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(x, y)| Vec4::new(x, y, z, 1.0))
     };
     let positions: Vec<Vec4> = quad(first).into_iter().chain(quad(second)).collect();
-    let vertices: Vec<_> = positions
-        .iter()
-        .map(|&position| ClipVertex {
-            position,
-            varying: (),
-        })
-        .collect();
+    let vertices = without_varyings(&positions);
     let triangles = [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
     let mut image = Buffer2d::new(16, 16, u32::MAX);
     Rasterizer::new(config).draw(
@@ -607,13 +606,7 @@ fn deferred_resolves_each_covered_pixel_once_with_the_nearest_triangle() {
     let stats = raster.draw_deferred(&positions, &triangles, &resolve, u32::MAX, &mut deferred);
     assert!(stats.triangles_clipped > 0);
     // Forward rendering of the triangle ids is the reference.
-    let vertices: Vec<_> = positions
-        .iter()
-        .map(|&position| ClipVertex {
-            position,
-            varying: (),
-        })
-        .collect();
+    let vertices = without_varyings(&positions);
     let mut forward = Buffer2d::new(size, size, u32::MAX);
     let fstats = raster.draw(
         &vertices,
@@ -693,13 +686,7 @@ fn visibility_barycentrics_match_forward_interpolation() {
 fn draw_with_depth_continues_a_frame() {
     let size = 128u32;
     let (positions, triangles) = random_scene(3, 1000);
-    let vertices: Vec<_> = positions
-        .iter()
-        .map(|&position| ClipVertex {
-            position,
-            varying: (),
-        })
-        .collect();
+    let vertices = without_varyings(&positions);
     let raster = Rasterizer::new(RasterConfig::default());
     let shader = |f: &Fragment<()>| Some(f.triangle);
     let mut one_pass = Buffer2d::new(size, size, u32::MAX);
