@@ -32,8 +32,9 @@ fn main() {
     let vertices = scene.vertices();
     let mut depth = Buffer2d::new(WIDTH, HEIGHT, 1.0f32);
     let mut colour = Buffer2d::new(WIDTH, HEIGHT, 0u32);
-    let start = std::time::Instant::now();
+    let mut times = Vec::with_capacity(frames);
     for _ in 0..frames {
+        let start = std::time::Instant::now();
         pool.install(|| match mode.as_str() {
             "flat_colour" => {
                 raster.draw(
@@ -57,10 +58,16 @@ fn main() {
                 raster.draw_depth(&scene.positions, &scene.triangles, &mut depth);
             }
         });
+        times.push(start.elapsed().as_secs_f64() * 1e3);
     }
-    let ms = start.elapsed().as_secs_f64() * 1e3 / frames as f64;
+    times.sort_by(f64::total_cmp);
+    // The minimum is the most robust number on a loaded machine.
     println!(
-        "{} {} threads={} wall {:.2} ms/frame",
-        scene.name, mode, threads, ms
+        "{} {} threads={} wall ms/frame: min {:.2} median {:.2}",
+        scene.name,
+        mode,
+        threads,
+        times.first().copied().unwrap_or(0.0),
+        times.get(times.len() / 2).copied().unwrap_or(0.0)
     );
 }

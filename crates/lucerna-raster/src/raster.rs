@@ -492,9 +492,13 @@ fn row8<T: DepthFn, F: Visit>(
         lane_step,
     });
     if depth_write {
-        for k in 0..8 {
-            if kept & (1 << k) != 0 {
-                stored[k] = z[k];
+        if kept == 0xff {
+            *stored = z;
+        } else {
+            for k in 0..8 {
+                if kept & (1 << k) != 0 {
+                    stored[k] = z[k];
+                }
             }
         }
     }

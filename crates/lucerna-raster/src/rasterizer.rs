@@ -243,6 +243,54 @@ impl<V: Varying, P: Copy, S: FragmentShader<V, P>> Visit for &mut ShadeVisitor<'
     }
 }
 
+/// The visitor of depth-only passes: every fragment is kept.
+struct KeepAll;
+
+impl Visit for KeepAll {
+    #[inline(always)]
+    fn sample(&mut self, _idx: usize, _x: u32, _y: u32, _z: f32, _edges: [i64; 3]) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn row(&mut self, r: &RowSamples) -> u8 {
+        r.mask
+    }
+}
+
+/// The visitor of the deferred visibility pass: every fragment that passes
+/// the depth test makes primitive `id` the winner of its pixel.
+struct Visibility<'a> {
+    winner: &'a mut [u32],
+    id: u32,
+    used: bool,
+}
+
+impl Visit for &mut Visibility<'_> {
+    #[inline(always)]
+    fn sample(&mut self, idx: usize, _x: u32, _y: u32, _z: f32, _edges: [i64; 3]) -> bool {
+        self.winner[idx] = self.id;
+        self.used = true;
+        true
+    }
+
+    #[inline(always)]
+    fn row(&mut self, r: &RowSamples) -> u8 {
+        let lanes = &mut self.winner[r.idx..r.idx + 8];
+        if r.mask == 0xff {
+            lanes.fill(self.id);
+        } else {
+            for (k, lane) in lanes.iter_mut().enumerate() {
+                if r.mask & (1 << k) != 0 {
+                    *lane = self.id;
+                }
+            }
+        }
+        self.used |= r.mask != 0;
+        r.mask
+    }
+}
+
 impl Rasterizer {
     /// A rasterizer with the given fixed-function state.
     pub fn new(config: RasterConfig) -> Rasterizer {
@@ -486,7 +534,7 @@ impl Rasterizer {
                     let rect = tile_rect(&vp, t);
                     for_each_prim(&built.chunks, t, |_, _, _, p| {
                         let e = Edges::new(p, self.rule);
-                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, |_, _, _, _, _| true));
+                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, KeepAll));
                     });
                     store_tile(&mut rows, tile);
                 },
@@ -627,8 +675,11 @@ impl Rasterizer {
                     refs.clear();
                     let rect = tile_rect(&vp, t);
                     for_each_prim(&built.chunks, t, |c, _, i, p| {
-                        let id = refs.len() as u32;
-                        let mut used = false;
+                        let mut visit = Visibility {
+                            winner,
+                            id: refs.len() as u32,
+                            used: false,
+                        };
                         let e = Edges::new(p, self.rule);
                         with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(
                             p,
@@ -638,13 +689,9 @@ impl Rasterizer {
                             self.rule,
                             depth,
                             cfg.depth_write,
-                            |idx, _, _, _, _| {
-                                winner[idx] = id;
-                                used = true;
-                                true
-                            },
+                            &mut visit,
                         ));
-                        if used {
+                        if visit.used {
                             refs.push((c, i));
                         }
                     });
@@ -652,6 +699,9 @@ impl Rasterizer {
                         &built.chunks,
                         refs,
                         winner,
+                        // With depth writes on, the depth buffer holds the
+                        // winner's depth (the same bits as `depth_at`).
+                        cfg.depth_write.then_some(&depth[..]),
                         &rect,
                         positions,
                         triangles,
@@ -691,6 +741,7 @@ fn resolve_tile<P: Copy, R: Resolve<P>>(
     chunks: &[Chunk],
     refs: &[(u32, u32)],
     winner: &[u32],
+    depth: Option<&[f32]>,
     rect: &TileRect,
     positions: &[Vec4],
     triangles: &[[u32; 3]],
@@ -751,7 +802,17 @@ fn resolve_tile<P: Copy, R: Resolve<P>>(
                 lanes[k] = Some(Visible {
                     triangle: p.triangle,
                     barycentric: Vec3::from_array(b),
-                    depth: crate::raster::depth_at(p, x, y),
+                    depth: match depth {
+                        Some(d) => {
+                            let stored = d[r * TILE_W as usize + (x - rect.x0) as usize];
+                            debug_assert_eq!(
+                                stored.to_bits(),
+                                crate::raster::depth_at(p, x, y).to_bits()
+                            );
+                            stored
+                        }
+                        None => crate::raster::depth_at(p, x, y),
+                    },
                     front_facing: front_facing(p),
                 });
                 count += 1;

@@ -132,8 +132,40 @@ const CLIP_MASK: u32 = OUT_NEAR
     | OUT_GUARD_TOP
     | OUT_W;
 
+/// The outcode of a finite clip-space position: the comparisons of
+/// [`outcode_reference`] made four lanes at a time (`movmskps` masks), the
+/// same bits.
 #[inline(always)]
 fn outcode(p: Vec4, s: &SetupState) -> u32 {
+    let w = p.w;
+    let ww = Vec4::splat(w);
+    // Lane bits: 1 = x, 2 = y, 4 = z (the w lane is masked off).
+    let below = p.cmplt(-ww).bitmask() & 7;
+    let above = p.cmpgt(ww).bitmask() & 7;
+    let guard = Vec4::new(s.viewport.guard_x * w, s.viewport.guard_y * w, 0.0, 0.0);
+    let guard_below = p.cmplt(-guard).bitmask() & 3;
+    let guard_above = p.cmpgt(guard).bitmask() & 3;
+    let near = match s.clip_depth {
+        ClipDepth::NegativeOneToOne => below & 4 != 0,
+        ClipDepth::ZeroToOne => p.z < 0.0,
+    };
+    (below & 1)
+        | (above & 1) << 1
+        | (below & 2) << 1
+        | (above & 2) << 2
+        | u32::from(near) << 4
+        | (above & 4) << 3
+        | (guard_below & 1) << 6
+        | (guard_above & 1) << 7
+        | (guard_below & 2) << 7
+        | (guard_above & 2) << 8
+        | u32::from(w <= 0.0) << 10
+}
+
+/// The outcode one comparison at a time (test builds: the reference the
+/// four-lane [`outcode`] is compared against).
+#[cfg(test)]
+pub(crate) fn outcode_reference(p: Vec4, s: &SetupState) -> u32 {
     let w = p.w;
     let gx = s.viewport.guard_x * w;
     let gy = s.viewport.guard_y * w;
@@ -155,6 +187,12 @@ fn outcode(p: Vec4, s: &SetupState) -> u32 {
         if w <= 0.0 { OUT_W } else { 0 },
     ];
     bits.iter().fold(0, |a, b| a | b)
+}
+
+/// Test builds: the four-lane outcode (the production one).
+#[cfg(test)]
+pub(crate) fn outcode_fast(p: Vec4, s: &SetupState) -> u32 {
+    outcode(p, s)
 }
 
 /// `floor(v + 0.5)` without SSE4.1 (`v` is bounded by the guard band).
@@ -526,7 +564,8 @@ pub(crate) struct Chunk {
     pub items: Vec<u32>,
     pub culled: u64,
     pub clipped: u64,
-    /// Binning scratch: tile range of each prim, and fill cursors.
+    /// Binning scratch: tile range `[x0, x1) × [y0, y1)` of each prim (as
+    /// `[x0, y0, x1, y1]`), and fill cursors.
     ranges: Vec<[u16; 4]>,
     cursor: Vec<u32>,
 }
@@ -587,20 +626,26 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     for p in prims.iter() {
         match pixel_bounds(p, vp) {
             Some([x0, y0, x1, y1]) => {
+                // Tile range `[r0, r2) × [r1, r3)`.
                 let r = [
                     (x0 / TILE_W) as u16,
                     (y0 / TILE_H) as u16,
-                    (x1 / TILE_W) as u16,
-                    (y1 / TILE_H) as u16,
+                    (x1 / TILE_W) as u16 + 1,
+                    (y1 / TILE_H) as u16 + 1,
                 ];
-                for ty in r[1]..=r[3] {
-                    for t in r[0]..=r[2] {
-                        offsets[ty as usize * tx + t as usize + 1] += 1;
+                if r[2] - r[0] == 1 && r[3] - r[1] == 1 {
+                    // Most small primitives touch one tile.
+                    offsets[r[1] as usize * tx + r[0] as usize + 1] += 1;
+                } else {
+                    for ty in r[1]..r[3] {
+                        for t in r[0]..r[2] {
+                            offsets[ty as usize * tx + t as usize + 1] += 1;
+                        }
                     }
                 }
                 ranges.push(r);
             }
-            None => ranges.push([1, 1, 0, 0]),
+            None => ranges.push([0, 0, 0, 0]),
         }
     }
     for t in 0..tiles {
@@ -612,8 +657,8 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     items.clear();
     items.resize(total, 0);
     for (i, r) in ranges.iter().enumerate() {
-        for ty in r[1]..=r[3] {
-            for t in r[0]..=r[2] {
+        for ty in r[1]..r[3] {
+            for t in r[0]..r[2] {
                 let slot = &mut cursor[ty as usize * tx + t as usize];
                 items[*slot as usize] = i as u32;
                 *slot += 1;

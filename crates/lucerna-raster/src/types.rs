@@ -301,6 +301,19 @@ pub trait FragmentShader<V, P>: Sync {
         V: Varying,
     {
         let mut written = 0u8;
+        if row.mask == 0xff
+            && let Some(out) = out.get_mut(..ROW_LANES)
+        {
+            // Every lane covered: the same calls in the same order, without
+            // a test per lane.
+            for (k, slot) in out.iter_mut().enumerate() {
+                if let Some(c) = self.shade(&row.fragment(k)) {
+                    *slot = c;
+                    written |= 1 << k;
+                }
+            }
+            return written;
+        }
         for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
             if row.mask & (1 << k) != 0
                 && let Some(c) = self.shade(&row.fragment(k))

@@ -153,3 +153,40 @@ fn the_path_comparison_sees_a_coverage_change() {
         .count();
     assert!(differ > 100, "{differ}");
 }
+
+#[test]
+fn deferred_depth_is_the_nearest_forward_fragments_depth() {
+    // The resolve reads the winner's depth back from the depth buffer when
+    // depth writes are on; it must be the bits the forward pass's nearest
+    // fragment carries (with depth writes off it is recomputed).
+    for seed in 1..4 {
+        let (vertices, triangles) = scene(seed, 120);
+        let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
+        for depth_write in [true, false] {
+            let config = RasterConfig {
+                depth_write,
+                ..RasterConfig::default()
+            };
+            let raster = Rasterizer::new(config);
+            let mut forward = Buffer2d::new(333, 217, None);
+            raster.draw(
+                &vertices,
+                &triangles,
+                &|f: &Fragment<Vec4>| Some(Some((f.depth.to_bits(), f.triangle))),
+                None,
+                &mut forward,
+            );
+            let mut deferred = Buffer2d::new(333, 217, None);
+            raster.draw_deferred_x4(
+                &positions,
+                &triangles,
+                &|_, _, v: &Visible| Some((v.depth.to_bits(), v.triangle)),
+                None,
+                &mut deferred,
+            );
+            let covered = forward.as_slice().iter().filter(|p| p.is_some()).count();
+            assert!(covered > 10_000, "{covered}");
+            assert_eq!(forward, deferred, "seed {seed}, depth_write {depth_write}");
+        }
+    }
+}
