@@ -18,6 +18,9 @@ pub struct Material {
     ks: Vec3,
     shininess: f32,
     emission: Vec3,
+    /// [`crate::pow::zero_below`] of `shininess`: specular cosines at or
+    /// below it give a lobe of exactly 0, so the power is skipped there.
+    lobe_cutoff: f32,
 }
 
 impl Material {
@@ -43,6 +46,7 @@ impl Material {
             ks: check_color("ks", ks)?,
             shininess,
             emission: check_color("emission", emission)?,
+            lobe_cutoff: crate::pow::zero_below(shininess),
         })
     }
 
@@ -85,6 +89,13 @@ impl Material {
     pub fn has_specular(&self) -> bool {
         self.ks.cmpgt(Vec3::ZERO).any()
     }
+
+    /// The specular cosine at or below which the lobe `cos^α` is exactly 0
+    /// in the crate's `pow` (it underflows below 2^-150); 0 for small α.
+    #[inline]
+    pub(crate) fn lobe_cutoff(&self) -> f32 {
+        self.lobe_cutoff
+    }
 }
 
 impl Default for Material {
@@ -97,6 +108,7 @@ impl Default for Material {
             ks: Vec3::ZERO,
             shininess: 0.0,
             emission: Vec3::ZERO,
+            lobe_cutoff: 0.0,
         }
     }
 }

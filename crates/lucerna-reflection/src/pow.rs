@@ -99,26 +99,51 @@ impl Wide for f64 {
 
 /// Four `f64` lanes, each operation applied lane by lane exactly as on one
 /// `f64` (plain arrays, which the compiler turns into SSE2 `pd` operations).
+///
+/// Every operation is written out lane by lane (no `array::map` or closure
+/// arguments: those did not always inline, and a call per operation costs
+/// more than the arithmetic), and the selections compare and pick without a
+/// branch, so the whole [`pow_wide`] stays straight-line code.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct F64x4(pub(crate) [f64; 4]);
 
+/// `[f(0), f(1), f(2), f(3)]`, spelled out so that it always inlines.
+macro_rules! lanes {
+    (|$i:ident| $body:expr) => {{
+        [
+            {
+                let $i = 0;
+                $body
+            },
+            {
+                let $i = 1;
+                $body
+            },
+            {
+                let $i = 2;
+                $body
+            },
+            {
+                let $i = 3;
+                $body
+            },
+        ]
+    }};
+}
+
 impl F64x4 {
     /// The four `f32` lanes of `v`, widened exactly.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn from_vec4(v: Vec4) -> Self {
-        Self(v.to_array().map(f64::from))
+        let a = v.to_array();
+        Self(lanes!(|i| f64::from(a[i])))
     }
 
     /// Each lane rounded to the nearest `f32`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn to_vec4(self) -> Vec4 {
-        Vec4::from_array(self.0.map(|x| x as f32))
-    }
-
-    #[inline]
-    fn zip(self, other: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        let (a, b) = (self.0, other.0);
-        Self([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+        let a = self.0;
+        Vec4::from_array(lanes!(|i| a[i] as f32))
     }
 }
 
@@ -126,9 +151,10 @@ macro_rules! f64x4_op {
     ($trait:ident, $method:ident, $op:tt) => {
         impl $trait for F64x4 {
             type Output = Self;
-            #[inline]
+            #[inline(always)]
             fn $method(self, other: Self) -> Self {
-                self.zip(other, |a, b| a $op b)
+                let (a, b) = (self.0, other.0);
+                Self(lanes!(|i| a[i] $op b[i]))
             }
         }
     };
@@ -138,45 +164,55 @@ f64x4_op!(Sub, sub, -);
 f64x4_op!(Mul, mul, *);
 f64x4_op!(Div, div, /);
 
+/// `if take { if_true } else { if_false }` on the bits, without a branch.
+#[inline(always)]
+fn pick(take: bool, if_true: f64, if_false: f64) -> f64 {
+    let mask = u64::from(take).wrapping_neg();
+    f64::from_bits((if_true.to_bits() & mask) | (if_false.to_bits() & !mask))
+}
+
 impl Wide for F64x4 {
     type Bits = [u64; 4];
-    #[inline]
+    #[inline(always)]
     fn splat(v: f64) -> Self {
         Self([v; 4])
     }
-    #[inline]
+    #[inline(always)]
     fn to_bits(self) -> [u64; 4] {
-        self.0.map(f64::to_bits)
+        let a = self.0;
+        lanes!(|i| a[i].to_bits())
     }
-    #[inline]
+    #[inline(always)]
     fn from_bits(bits: [u64; 4]) -> Self {
-        Self(bits.map(f64::from_bits))
+        Self(lanes!(|i| f64::from_bits(bits[i])))
     }
-    #[inline]
+    #[inline(always)]
     fn map_bits(bits: [u64; 4], f: impl Fn(u64) -> u64) -> [u64; 4] {
-        bits.map(f)
+        lanes!(|i| f(bits[i]))
     }
-    #[inline]
+    #[inline(always)]
     fn look_up(bits: [u64; 4], f: impl Fn(u64) -> f64) -> Self {
-        Self(bits.map(f))
+        Self(lanes!(|i| f(bits[i])))
     }
-    #[inline]
+    #[inline(always)]
     fn min(self, bound: f64) -> Self {
-        Self(self.0.map(|a| <f64 as Wide>::min(a, bound)))
+        let a = self.0;
+        Self(lanes!(|i| pick(a[i] < bound, a[i], bound)))
     }
-    #[inline]
+    #[inline(always)]
     fn max(self, bound: f64) -> Self {
-        Self(self.0.map(|a| <f64 as Wide>::max(a, bound)))
+        let a = self.0;
+        Self(lanes!(|i| pick(a[i] > bound, a[i], bound)))
     }
-    #[inline]
+    #[inline(always)]
     fn select_gt(self, bound: f64, if_true: Self, if_false: Self) -> Self {
         let (a, t, f) = (self.0, if_true.0, if_false.0);
-        Self([0, 1, 2, 3].map(|i| if a[i] > bound { t[i] } else { f[i] }))
+        Self(lanes!(|i| pick(a[i] > bound, t[i], f[i])))
     }
-    #[inline]
+    #[inline(always)]
     fn select_ge(self, bound: f64, if_true: Self, if_false: Self) -> Self {
         let (a, t, f) = (self.0, if_true.0, if_false.0);
-        Self([0, 1, 2, 3].map(|i| if a[i] >= bound { t[i] } else { f[i] }))
+        Self(lanes!(|i| pick(a[i] >= bound, t[i], f[i])))
     }
 }
 
@@ -257,12 +293,36 @@ const SHIFT: f64 = 211_106_232_532_992.0;
 ///
 /// `pow(x, 0) = 1` (also for `x = 0`), `pow(1, α) = 1`, and the result lies
 /// in [0, 1]. Outside that domain it is still deterministic and never NaN:
-/// the sign of `x` is ignored, `x = 0` gives 0 for `α > 0`, and results
+/// the sign of `x` is ignored, `x = 0` gives 0 for `α ≥ 0.15` (a tiny
+/// positive value for smaller α; the model never passes 0), and results
 /// beyond `2^128` are `+inf` (so are those for an infinite or NaN `x` with
 /// `α > 0`).
 #[inline]
 pub(crate) fn pow(x: f32, alpha: f32) -> f32 {
     pow_wide(f64::from(x), f64::from(alpha)) as f32
+}
+
+/// A bound at or below which `pow(x, alpha)` is exactly 0 for every
+/// `x > 0`, for the model to skip the power there (the same bits as
+/// computing it): the largest `f32` `c` with `α·log2 c ≤ −150.4` (about
+/// `2^(−150.4/α)`), or 0 where that underflows (small α) or α = 0.
+///
+/// Why it holds: for `0 < x ≤ c` the exact `α·log2 x ≤ −150.4`, and
+/// [`pow_wide`] evaluates `α·log2 x` to about 1e-10 relative, so its `y`
+/// stays below −150, where it returns 0. The platform's `log2` and `exp2`
+/// only place the bound (an ulp either way stays inside the 0.4 margin and
+/// changes no result), so results stay platform-independent.
+pub(crate) fn zero_below(alpha: f32) -> f32 {
+    if !(alpha > 0.0 && alpha.is_finite()) {
+        return 0.0;
+    }
+    let alpha = f64::from(alpha);
+    let mut c = (-150.5 / alpha).exp2() as f32;
+    // Rounding to f32 can land above the bound (for huge α, on 1).
+    while c > 0.0 && f64::from(c).log2() * alpha > -150.4 {
+        c = c.next_down();
+    }
+    c
 }
 
 /// [`pow`] before the final rounding, per lane.
@@ -386,6 +446,54 @@ mod tests {
             short_error > RELATIVE_ERROR_BOUND,
             "short series: {short_error:e}"
         );
+    }
+
+    /// Skipping the power at or below `zero_below(α)` changes nothing:
+    /// `pow` is exactly 0 there (for α up to `f32::MAX`); and the bound is
+    /// not loose (just above the true threshold 2^(−150/α) the power is no
+    /// longer 0).
+    #[test]
+    fn pow_is_zero_at_and_below_the_cutoff() {
+        let mut alphas: Vec<f32> = (0..=200)
+            .map(|i| 10f32.powf(-1.0 + 0.025 * i as f32))
+            .collect();
+        alphas.extend([1.0, 2.0, 7.5, 32.0, 64.0, 128.0, 1e4, f32::MAX]);
+        let mut tested = 0;
+        for &alpha in &alphas {
+            // The model only calls the power for cosines > 0 (and now
+            // > cutoff): what is skipped is (0, cutoff].
+            let cutoff = zero_below(alpha);
+            let mut x = cutoff;
+            while x > 0.0 && x > cutoff * 0.999_99 {
+                assert_eq!(pow(x, alpha), 0.0, "{x}^{alpha} (cutoff {cutoff})");
+                x = x.next_down();
+            }
+            for step in 1..1000 {
+                let x = cutoff * (1.0 - step as f32 * 1e-3);
+                if x > 0.0 {
+                    assert_eq!(pow(x, alpha), 0.0, "{x}^{alpha}");
+                }
+            }
+            if cutoff > 0.0 && alpha <= 1e4 {
+                tested += 1;
+                // Not too conservative: a little above 2^(−150/α) the power
+                // is a (subnormal) non-zero f32.
+                let above = (-149.0 / f64::from(alpha)).exp2() as f32;
+                assert!(pow(above, alpha) > 0.0, "{above}^{alpha}");
+            }
+        }
+        assert!(tested > 150);
+        assert_eq!(zero_below(0.0), 0.0);
+        assert_eq!(zero_below(1.0), 0.0);
+        assert_eq!(zero_below(f32::MAX), 1.0f32.next_down());
+        for alpha in [0.1f32, 0.15, 0.2, 1.0, 3.0] {
+            assert_eq!(pow(0.0, alpha) == 0.0, alpha >= 0.15, "0^{alpha}");
+        }
+        // Negative test: a cutoff one unit of exponent too high skips
+        // non-zero powers, and the check above would catch it.
+        let alpha = 64.0f32;
+        let too_high = (-148.5f64 / 64.0).exp2() as f32;
+        assert!(pow(too_high, alpha) > 0.0);
     }
 
     #[test]

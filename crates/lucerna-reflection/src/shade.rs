@@ -262,11 +262,13 @@ fn evaluate<L: Lanes>(
             Specular::Halfway => normal.dot((l + to_eye).normalize_or_zero()),
         };
         // Clamped to [0, 1] (NaN to 0), so the power is at most 1 for any
-        // α. Outside the lobe the power is skipped: 0^α = 0, but 0^0 = 1.
+        // α. Outside the lobe the power is skipped: 0^α = 0, but 0^0 = 1;
+        // so it is where the cosine is at most the material's lobe cutoff
+        // (there `pow` is exactly 0, so skipping it gives the same bits).
         let lobe = if alpha == 0.0 {
             L::splat(1.0)
         } else {
-            let inside = cosine.gt(zero);
+            let inside = cosine.gt(L::splat(material.lobe_cutoff()));
             if inside.any() {
                 L::select(inside, cosine.min(L::splat(1.0)).pow(alpha), zero)
             } else {

@@ -2,10 +2,14 @@
 //! and 1M triangles) at 1920 × 1080, on 1 and 2 threads.
 //!
 //! `cargo bench -p lucerna-shading --bench methods`
+//!
+//! Each iteration renders into the previous iteration's frame
+//! (`render_into`, as the CLI's `--frames` does): every pixel is written
+//! anew, but the 8 MB output is not reallocated and zero-filled per frame.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use lucerna_shading::bench_scenes::AnchorSphere;
-use lucerna_shading::{Method, render};
+use lucerna_shading::{Frame, Method, render_into};
 
 fn methods(c: &mut Criterion) {
     let mut group = c.benchmark_group("frame_1920x1080");
@@ -21,7 +25,8 @@ fn methods(c: &mut Criterion) {
                 let options = sphere.options(method);
                 let id = BenchmarkId::new(format!("{method}/{threads}t"), sphere.name());
                 group.bench_with_input(id, &options, |b, options| {
-                    pool.install(|| b.iter(|| render(&scene, options)));
+                    let mut frame = Frame::default();
+                    pool.install(|| b.iter(|| render_into(&scene, options, &mut frame)));
                 });
             }
         }

@@ -61,16 +61,39 @@ impl Encoding {
                 }
             }
             Encoding::Linear => {
-                for (code, channel) in codes.iter_mut().zip(rgb) {
-                    for half in 0..2 {
-                        let lanes = linear8_x4(Vec4::from_slice(&channel[half * 4..half * 4 + 4]));
-                        code[half * 4..half * 4 + 4].copy_from_slice(&lanes);
-                    }
-                }
+                let half = |h: usize| {
+                    let lanes = |c: usize| Vec4::from_slice(&rgb[c][h..h + 4]);
+                    linear_rgba8_x4(lanes(0), lanes(1), lanes(2))
+                };
+                let (lo, hi) = (half(0), half(4));
+                let mut out = [[0u8; 4]; 8];
+                out[..4].copy_from_slice(&lo);
+                out[4..].copy_from_slice(&hi);
+                return out;
             }
         }
         let mut out = [[0u8; 4]; 8];
         for k in 0..8 {
+            out[k] = [codes[0][k], codes[1][k], codes[2][k], 255];
+        }
+        out
+    }
+
+    /// [`encode_rgba8`](Self::encode_rgba8) for four colours in lanes
+    /// (colour `k` is `(r[k], g[k], b[k])`): the same codes, with the transfer
+    /// curve chosen once and the linear encoding four lanes per instruction.
+    #[inline(always)]
+    #[must_use]
+    pub fn encode_rgba8_x4(self, r: Vec4, g: Vec4, b: Vec4) -> [[u8; 4]; 4] {
+        let codes = match self {
+            Encoding::Srgb => [r, g, b].map(|c| {
+                let c = c.to_array();
+                [srgb8(c[0]), srgb8(c[1]), srgb8(c[2]), srgb8(c[3])]
+            }),
+            Encoding::Linear => return linear_rgba8_x4(r, g, b),
+        };
+        let mut out = [[0u8; 4]; 4];
+        for k in 0..4 {
             out[k] = [codes[0][k], codes[1][k], codes[2][k], 255];
         }
         out
@@ -142,10 +165,24 @@ pub fn linear8(c: f32) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
-/// [`linear8`] on four lanes: the same codes (NaN → 0 included). The sum
+/// Opaque RGBA8 pixels of four linear colours in lanes, [`linear8`] per
+/// channel: the codes of [`linear8_x4`] packed as `r | g << 8 | b << 16 |
+/// 255 << 24` with four-lane integer operations (no byte shuffling).
+#[inline(always)]
+fn linear_rgba8_x4(r: Vec4, g: Vec4, b: Vec4) -> [[u8; 4]; 4] {
+    let (r, g, b) = (linear8_x4(r), linear8_x4(g), linear8_x4(b));
+    let mut out = [[0u8; 4]; 4];
+    for k in 0..4 {
+        out[k] = (r[k] | (g[k] << 8) | (b[k] << 16) | 0xff00_0000).to_le_bytes();
+    }
+    out
+}
+
+/// [`linear8`] on four lanes: the same codes (NaN → 0 included), each in
+/// the low byte of a `u32` lane (the other bits 0). The sum
 /// `c · 255 + 0.5` lies in [0.5, 255.5], where truncation is `as u8`.
 #[inline(always)]
-fn linear8_x4(c: Vec4) -> [u8; 4] {
+fn linear8_x4(c: Vec4) -> [u32; 4] {
     let not_nan = c.cmpeq(c);
     let clamped = c.max(Vec4::ZERO).min(Vec4::ONE);
     let v = Vec4::select(not_nan, clamped * 255.0 + 0.5, Vec4::ZERO);
@@ -156,8 +193,13 @@ fn linear8_x4(c: Vec4) -> [u8; 4] {
     const MAGIC: f32 = 8_388_608.0;
     let rounded = (v + MAGIC) - MAGIC;
     let floor = rounded - Vec4::select(rounded.cmpgt(v), Vec4::ONE, Vec4::ZERO);
-    let bits = (floor + MAGIC).to_array().map(f32::to_bits);
-    [bits[0] as u8, bits[1] as u8, bits[2] as u8, bits[3] as u8]
+    let f = (floor + MAGIC).to_array();
+    [
+        f[0].to_bits() & 0xff,
+        f[1].to_bits() & 0xff,
+        f[2].to_bits() & 0xff,
+        f[3].to_bits() & 0xff,
+    ]
 }
 
 const LUT_BUCKETS: usize = 4096;
@@ -288,7 +330,7 @@ mod tests {
     }
 
     #[test]
-    fn eight_lane_encoding_matches_one_by_one() {
+    fn eight_and_four_lane_encoding_match_one_by_one() {
         let mut values: Vec<f32> = (0..=4096).map(|i| i as f32 / 4096.0).collect();
         values.extend([
             f32::NAN,
@@ -322,6 +364,10 @@ mod tests {
                     rgb[2][k] = v * 0.5;
                 }
                 let lanes = encoding.encode_rgba8_x8(&rgb);
+                let quads = [0, 4].map(|h| {
+                    let v = |c: usize| Vec4::from_slice(&rgb[c][h..h + 4]);
+                    encoding.encode_rgba8_x4(v(0), v(1), v(2))
+                });
                 for k in 0..8 {
                     let one = encoding.encode_rgba8(Vec3::new(rgb[0][k], rgb[1][k], rgb[2][k]));
                     assert_eq!(
@@ -330,6 +376,7 @@ mod tests {
                         "{encoding} lane {k}: {:?}",
                         rgb.map(|c| c[k])
                     );
+                    assert_eq!(quads[k / 4][k % 4], one, "{encoding} x4 lane {k}");
                 }
             }
         }

@@ -39,8 +39,9 @@ impl StageTimings {
     }
 }
 
-/// One rendered frame.
-#[derive(Clone, Debug)]
+/// One rendered frame. [`Frame::default`] is an empty frame (0 × 0), e.g.
+/// to start a [`crate::render_into`] loop from.
+#[derive(Clone, Debug, Default)]
 pub struct Frame {
     /// Width in pixels.
     pub width: u32,

@@ -14,7 +14,8 @@
 //! the exact piecewise sRGB curve by default, or linear). Without
 //! supersampling the fragment stage writes the encoded pixel directly;
 //! supersampling (2×2, 3×3, 4×4) and [`render_linear`] go through a linear
-//! f32 frame.
+//! f32 frame. [`render_into`] renders into an existing [`Frame`], reusing
+//! its memory (frame after frame without a fresh 8 MB allocation at 1080p).
 //!
 //! What this crate is NOT: it parses no files (that is `lucerna-scene`),
 //! writes no images (the `lucerna` CLI), rasterizes nothing itself
@@ -48,7 +49,10 @@ pub use frame::{Frame, StageTimings};
 pub use options::{
     FlatNormal, MAX_DIMENSION, MAX_SSAA, Method, OptionsError, ParseMethodError, RenderOptions,
 };
-pub use render::{Variant, encode_frame, render, render_linear, render_variant, scene_camera};
+pub use render::{
+    Variant, encode_frame, render, render_into, render_linear, render_linear_into, render_variant,
+    scene_camera,
+};
 pub use scene::{Object, Scene};
 
 #[cfg(test)]

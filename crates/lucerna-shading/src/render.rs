@@ -60,6 +60,58 @@ pub fn render_linear(scene: &Scene, options: &RenderOptions) -> Frame {
     )
 }
 
+/// [`render`] into an existing `frame`, reusing its memory: the 8-bit
+/// pixels (and, without supersampling, the linear frame) are drawn into
+/// `frame`'s buffers when they have the right size, instead of into fresh
+/// zero-filled allocations, so rendering frame after frame (an animation,
+/// the CLI's `--frames`) does not pay a page-faulting 8 MB allocation and
+/// its zero fill per 1080p frame. Every pixel is still written by the new
+/// frame (the draw call writes each tile whole, background included), so
+/// the result is exactly [`render`]'s, whatever `frame` held before (any
+/// [`Frame`], e.g. [`Frame::default`] or one of another size, will do).
+pub fn render_into(scene: &Scene, options: &RenderOptions, frame: &mut Frame) {
+    let reused = Reused::take(frame);
+    *frame = render_with(
+        scene,
+        &options.clamped(),
+        false,
+        NormalInterpolation::Renormalize,
+        Interpolation::Perspective,
+        reused,
+    );
+}
+
+/// [`render_linear`] into an existing `frame`, reusing its memory like
+/// [`render_into`]: exactly [`render_linear`]'s result.
+pub fn render_linear_into(scene: &Scene, options: &RenderOptions, frame: &mut Frame) {
+    let reused = Reused::take(frame);
+    *frame = render_with(
+        scene,
+        &options.clamped(),
+        true,
+        NormalInterpolation::Renormalize,
+        Interpolation::Perspective,
+        reused,
+    );
+}
+
+/// The buffers of a previous [`Frame`], for [`render_into`]: their contents
+/// are never read, only their memory is reused.
+#[derive(Default)]
+struct Reused {
+    pixels: Vec<[u8; 4]>,
+    linear: Option<Buffer2d<Vec3>>,
+}
+
+impl Reused {
+    fn take(frame: &mut Frame) -> Reused {
+        Reused {
+            pixels: std::mem::take(&mut frame.pixels),
+            linear: frame.linear.take(),
+        }
+    }
+}
+
 /// The camera a frame of `scene` uses at this aspect ratio: the scene's own,
 /// or one fitted to its bounds.
 #[must_use]
@@ -100,7 +152,14 @@ pub fn render_variant(scene: &Scene, options: &RenderOptions, variant: Variant) 
         Variant::AffineInterpolation => Interpolation::NoPerspective,
         _ => Interpolation::Perspective,
     };
-    render_with(scene, &options.clamped(), false, normals, interpolation)
+    render_with(
+        scene,
+        &options.clamped(),
+        false,
+        normals,
+        interpolation,
+        Reused::default(),
+    )
 }
 
 /// Whether Phong renormalises the interpolated normal (always, outside
@@ -123,6 +182,7 @@ pub(crate) fn render_impl(
         force_linear,
         normals,
         Interpolation::Perspective,
+        Reused::default(),
     )
 }
 
@@ -132,6 +192,7 @@ fn render_with(
     force_linear: bool,
     normals: NormalInterpolation,
     interpolation: Interpolation,
+    reused: Reused,
 ) -> Frame {
     crate::encode::warm_up();
     let mut timings = StageTimings::default();
@@ -169,8 +230,7 @@ fn render_with(
             options.method,
             &sink,
             background,
-            width,
-            height,
+            Encoded::target(width, height, reused.pixels),
             &mut timings,
             &mut adaptive_counts,
         );
@@ -186,13 +246,16 @@ fn render_with(
     }
 
     let sink = LinearSink;
+    let big_target = match reused.linear {
+        Some(linear) if ssaa == 1 => LinearSink::target(width, height, linear.into_vec()),
+        _ => LinearSink::target(width * ssaa, height * ssaa, Vec::new()),
+    };
     let big = context.draw(
         &rasterizer,
         options.method,
         &sink,
         background,
-        width * ssaa,
-        height * ssaa,
+        big_target,
         &mut timings,
         &mut adaptive_counts,
     );
@@ -204,7 +267,8 @@ fn render_with(
     };
     timings.resolve_ms = if ssaa == 1 { 0.0 } else { ms_since(start) };
     let start = Instant::now();
-    let pixels = encode_frame(&linear, options.encoding);
+    let mut pixels = reused.pixels;
+    encode_frame_into(&linear, options.encoding, &mut pixels);
     timings.encode_ms = ms_since(start);
     Frame {
         width,
@@ -250,7 +314,18 @@ pub(crate) fn resolve_box(big: &Buffer2d<Vec3>, k: u32) -> Buffer2d<Vec3> {
 /// Encodes a linear frame to opaque RGBA8, in parallel by rows.
 #[must_use]
 pub fn encode_frame(linear: &Buffer2d<Vec3>, encoding: Encoding) -> Vec<[u8; 4]> {
-    let mut out = vec![[0u8; 4]; linear.as_slice().len()];
+    let mut out = Vec::new();
+    encode_frame_into(linear, encoding, &mut out);
+    out
+}
+
+/// [`encode_frame`] into `out` (resized to the frame; its old contents are
+/// overwritten, its memory reused).
+fn encode_frame_into(linear: &Buffer2d<Vec3>, encoding: Encoding, out: &mut Vec<[u8; 4]>) {
+    let len = linear.as_slice().len();
+    if out.len() != len {
+        *out = vec![[0u8; 4]; len];
+    }
     out.par_chunks_mut(linear.width().max(1) as usize)
         .zip(linear.as_slice().par_chunks(linear.width().max(1) as usize))
         .for_each(|(dst, src)| {
@@ -258,7 +333,6 @@ pub fn encode_frame(linear: &Buffer2d<Vec3>, encoding: Encoding) -> Vec<[u8; 4]>
                 *d = encoding.encode_rgba8(*s);
             }
         });
-    out
 }
 
 /// How the fragment stage turns a clamped linear colour into a pixel, and
@@ -277,9 +351,17 @@ pub(crate) trait PixelSink: Sync {
         }
         pixels
     }
+    /// [`pixel`](Self::pixel) of four colours in lanes; the same pixels.
+    #[inline(always)]
+    fn pixels_x4(&self, rgb: Vec3x4) -> [Self::Pixel; 4] {
+        rgb.to_array().map(|c| self.pixel(c))
+    }
     fn new_cell() -> Self::Cell;
-    /// A target of the right size whose contents the draw call overwrites.
-    fn uninitialised_target(width: u32, height: u32) -> Buffer2d<Self::Pixel>;
+    /// A `width` × `height` target whose contents the draw call overwrites
+    /// (every pixel: each tile is written whole): `reuse`'s memory when it
+    /// has that many pixels (its contents are never read), otherwise a
+    /// fresh allocation.
+    fn target(width: u32, height: u32, reuse: Vec<Self::Pixel>) -> Buffer2d<Self::Pixel>;
     fn cached(&self, cell: &Self::Cell, color: impl FnOnce() -> Vec3) -> Self::Pixel;
 }
 
@@ -301,15 +383,22 @@ impl PixelSink for Encoded {
         self.0.encode_rgba8_x8(rgb)
     }
 
+    #[inline(always)]
+    fn pixels_x4(&self, rgb: Vec3x4) -> [[u8; 4]; 4] {
+        self.0.encode_rgba8_x4(rgb.x, rgb.y, rgb.z)
+    }
+
     fn new_cell() -> AtomicU32 {
         AtomicU32::new(0)
     }
 
-    fn uninitialised_target(width: u32, height: u32) -> Buffer2d<[u8; 4]> {
-        // All-zero pixels come from a zeroed allocation (no write pass).
-        let pixels = vec![[0u8; 4]; width as usize * height as usize];
-        Buffer2d::from_vec(width, height, pixels)
-            .unwrap_or_else(|| Buffer2d::new(width, height, [0; 4]))
+    fn target(width: u32, height: u32, reuse: Vec<[u8; 4]>) -> Buffer2d<[u8; 4]> {
+        // A fresh target comes from a zeroed allocation (no write pass).
+        Buffer2d::from_vec(width, height, reuse).unwrap_or_else(|| {
+            let pixels = vec![[0u8; 4]; width as usize * height as usize];
+            Buffer2d::from_vec(width, height, pixels)
+                .unwrap_or_else(|| Buffer2d::new(width, height, [0; 4]))
+        })
     }
 
     #[inline(always)]
@@ -434,14 +523,42 @@ impl<S: PixelSink> Resolve<S::Pixel> for PhongResolve<'_, '_, '_, S> {
         self.sink.pixel(self.context.pixel_color(visible))
     }
 
+    /// Four pixels of one material: one [`shade_x4`], encoded four at a
+    /// time. The sink clamps (both sinks clamp to [0, 1] first, and clamping
+    /// twice is clamping once), so the clamp of
+    /// [`lit`](ShadeContext::lit) is not repeated here: the same pixels as
+    /// [`resolve`](Self::resolve) lane by lane.
     #[inline(always)]
-    fn resolve_x4(&self, _x: u32, _y: u32, visible: &[Option<Visible>; 4], out: &mut [S::Pixel]) {
-        let colors = self.context.pixel_colors_x4(visible);
+    fn resolve_x4(&self, x: u32, y: u32, visible: &[Option<Visible>; 4], out: &mut [S::Pixel]) {
+        let Some(lit) = self.context.shade_lanes_x4(visible) else {
+            for (k, slot) in out.iter_mut().enumerate().take(4) {
+                if let Some(v) = &visible[k] {
+                    *slot = self.resolve(x + k as u32, y, v);
+                }
+            }
+            return;
+        };
+        let pixels = self.sink.pixels_x4(lit);
         for (k, slot) in out.iter_mut().enumerate().take(4) {
             if visible[k].is_some() {
-                *slot = self.sink.pixel(colors[k]);
+                *slot = pixels[k];
             }
         }
+    }
+}
+
+/// `Vec3::normalize_or_zero` per lane: the reciprocal of the square root of
+/// ((x·x + y·y) + z·z), kept when finite and > 0 (the same operations, so
+/// the same bits).
+#[inline(always)]
+fn normalize_or_zero_x4(n: Vec3x4) -> Vec3x4 {
+    let dot = n.x * n.x + n.y * n.y + n.z * n.z;
+    let rcp = Vec4::ONE / dot.sqrt();
+    let keep = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
+    Vec3x4 {
+        x: Vec4::select(keep, n.x * rcp, Vec4::ZERO),
+        y: Vec4::select(keep, n.y * rcp, Vec4::ZERO),
+        z: Vec4::select(keep, n.z * rcp, Vec4::ZERO),
     }
 }
 
@@ -462,8 +579,9 @@ impl PixelSink for LinearSink {
         OnceLock::new()
     }
 
-    fn uninitialised_target(width: u32, height: u32) -> Buffer2d<Vec3> {
-        Buffer2d::new(width, height, Vec3::ZERO)
+    fn target(width: u32, height: u32, reuse: Vec<Vec3>) -> Buffer2d<Vec3> {
+        Buffer2d::from_vec(width, height, reuse)
+            .unwrap_or_else(|| Buffer2d::new(width, height, Vec3::ZERO))
     }
 
     #[inline]
@@ -736,6 +854,13 @@ impl ShadeContext<'_, '_> {
         visible: &[Option<Visible>; 4],
         first: &Visible,
     ) -> (Vec3x4, Vec3x4) {
+        if visible
+            .iter()
+            .flatten()
+            .all(|v| v.triangle == first.triangle)
+        {
+            return self.surface_points_x4_one_triangle(visible, first);
+        }
         let g = self.geometry;
         // [vertex][component][lane] of positions and normals; [vertex][lane] weights.
         let mut pos = [[[0.0f32; 4]; 3]; 3];
@@ -774,16 +899,7 @@ impl ShadeContext<'_, '_> {
             z: blend(&nor, 2),
         };
         if self.normals == NormalInterpolation::Renormalize {
-            // `Vec3::normalize_or_zero` per lane: the reciprocal of the
-            // square root of ((x·x + y·y) + z·z), kept when finite and > 0.
-            let dot = normal.x * normal.x + normal.y * normal.y + normal.z * normal.z;
-            let rcp = Vec4::ONE / dot.sqrt();
-            let keep = rcp.is_finite_mask() & rcp.cmpgt(Vec4::ZERO);
-            normal = Vec3x4 {
-                x: Vec4::select(keep, normal.x * rcp, Vec4::ZERO),
-                y: Vec4::select(keep, normal.y * rcp, Vec4::ZERO),
-                z: Vec4::select(keep, normal.z * rcp, Vec4::ZERO),
-            };
+            normal = normalize_or_zero_x4(normal);
         }
         if back.contains(&true) {
             let flip = BVec4A::from_array(back);
@@ -796,34 +912,91 @@ impl ShadeContext<'_, '_> {
         (position, normal)
     }
 
-    /// [`pixel_color`](Self::pixel_color) of up to four pixels, lit four at
-    /// a time with [`shade_x4`] when their triangles share a material (lane
-    /// by lane otherwise): the same colours bit for bit. `None` lanes give
-    /// `Vec3::ZERO`.
+    /// [`surface_points_x4`](Self::surface_points_x4) when every lane lies
+    /// on one triangle (the common case: most groups of four pixels do):
+    /// its three vertices are read once and splatted, so each lane computes
+    /// `a·w₀ + b·w₁ + c·w₂` exactly as the general path does (the same
+    /// bits), without gathering twelve vertex attributes per pixel.
     #[inline(always)]
-    pub(crate) fn pixel_colors_x4(&self, visible: &[Option<Visible>; 4]) -> [Vec3; 4] {
+    fn surface_points_x4_one_triangle(
+        &self,
+        visible: &[Option<Visible>; 4],
+        first: &Visible,
+    ) -> (Vec3x4, Vec3x4) {
         let g = self.geometry;
-        let Some(first) = visible.iter().flatten().next() else {
-            return [Vec3::ZERO; 4];
+        let [a, b, c] = g.triangles[first.triangle as usize].map(|i| i as usize);
+        let mut wts = [[0.0f32; 4]; 3];
+        for k in 0..4 {
+            let w = visible[k].as_ref().unwrap_or(first).barycentric;
+            wts[0][k] = w.x;
+            wts[1][k] = w.y;
+            wts[2][k] = w.z;
+        }
+        let [w0, w1, w2] = wts.map(Vec4::from_array);
+        let blend = |pa: Vec3, pb: Vec3, pc: Vec3| Vec3x4 {
+            x: Vec4::splat(pa.x) * w0 + Vec4::splat(pb.x) * w1 + Vec4::splat(pc.x) * w2,
+            y: Vec4::splat(pa.y) * w0 + Vec4::splat(pb.y) * w1 + Vec4::splat(pc.y) * w2,
+            z: Vec4::splat(pa.z) * w0 + Vec4::splat(pb.z) * w1 + Vec4::splat(pc.z) * w2,
         };
+        let position = blend(
+            g.world_position[a],
+            g.world_position[b],
+            g.world_position[c],
+        );
+        let mut normal = blend(g.world_normal[a], g.world_normal[b], g.world_normal[c]);
+        if self.normals == NormalInterpolation::Renormalize {
+            normal = normalize_or_zero_x4(normal);
+        }
+        if self.two_sided && !first.front_facing {
+            normal = Vec3x4 {
+                x: -normal.x,
+                y: -normal.y,
+                z: -normal.z,
+            };
+        }
+        (position, normal)
+    }
+
+    /// The unclamped [`shade_x4`] of up to four pixels whose triangles share
+    /// a material (lane `k` is what [`lit`](Self::lit) clamps for pixel
+    /// `k`; `None` lanes hold a copy of another lane), or `None` when they
+    /// do not share one or no lane is visible.
+    #[inline(always)]
+    fn shade_lanes_x4(&self, visible: &[Option<Visible>; 4]) -> Option<Vec3x4> {
+        let g = self.geometry;
+        let first = visible.iter().flatten().next()?;
         let material = g.material_of_triangle(first.triangle);
-        let shared = visible
-            .iter()
-            .flatten()
-            .all(|v| std::ptr::eq(g.material_of_triangle(v.triangle), material));
+        let shared = match g.triangle_materials {
+            TriangleMaterials::Single => true,
+            TriangleMaterials::PerTriangle(_) => visible
+                .iter()
+                .flatten()
+                .all(|v| std::ptr::eq(g.material_of_triangle(v.triangle), material)),
+        };
         if !shared {
-            return visible.map(|v| v.map_or(Vec3::ZERO, |v| self.pixel_color(&v)));
+            return None;
         }
         let (position, normal) = self.surface_points_x4(visible, first);
-        let lit = shade_x4(
+        Some(shade_x4(
             material,
             self.lights,
             self.specular,
             position,
             normal,
             self.eye,
-        )
-        .to_array();
+        ))
+    }
+
+    /// [`pixel_color`](Self::pixel_color) of up to four pixels, lit four at
+    /// a time with [`shade_x4`] when their triangles share a material (lane
+    /// by lane otherwise): the same colours bit for bit. `None` lanes give
+    /// `Vec3::ZERO`.
+    #[inline(always)]
+    pub(crate) fn pixel_colors_x4(&self, visible: &[Option<Visible>; 4]) -> [Vec3; 4] {
+        let Some(lit) = self.shade_lanes_x4(visible) else {
+            return visible.map(|v| v.map_or(Vec3::ZERO, |v| self.pixel_color(&v)));
+        };
+        let lit = lit.to_array();
         let mut out = [Vec3::ZERO; 4];
         for k in 0..4 {
             if visible[k].is_some() {
@@ -834,18 +1007,40 @@ impl ShadeContext<'_, '_> {
     }
 
     /// Gouraud: every vertex lit once, front (and, two-sided, back) colour.
+    /// Four vertices per [`shade_x4`] call: lane `i` is `shade` of vertex
+    /// `i` bit for bit, so the colours are [`lit`](Self::lit)'s.
     pub(crate) fn vertex_colors(&self, back: bool) -> Vec<Vec3> {
         let g = self.geometry;
-        let mut colors = Vec::with_capacity(g.clip.len());
+        let mut colors = vec![Vec3::ZERO; g.world_position.len()];
         for span in &g.spans {
             let material = &g.materials[span.material as usize];
-            colors.par_extend(
-                g.world_position[span.start..span.end]
-                    .par_iter()
-                    .zip(&g.world_normal[span.start..span.end])
-                    .with_min_len(VERTEX_CHUNK)
-                    .map(|(&p, &n)| self.lit(material, p, if back { -n } else { n })),
-            );
+            colors[span.start..span.end]
+                .par_chunks_mut(4)
+                .zip(g.world_position[span.start..span.end].par_chunks(4))
+                .zip(g.world_normal[span.start..span.end].par_chunks(4))
+                .with_min_len(VERTEX_CHUNK / 4)
+                .for_each(|((out, positions), normals)| {
+                    // A short last chunk repeats its first vertex in the
+                    // spare lanes (lanes are independent).
+                    let lane = |k: usize| k.min(positions.len() - 1);
+                    let position = Vec3x4::from_array([0, 1, 2, 3].map(|k| positions[lane(k)]));
+                    let normal = Vec3x4::from_array([0, 1, 2, 3].map(|k| {
+                        let n = normals[lane(k)];
+                        if back { -n } else { n }
+                    }));
+                    let lit = shade_x4(
+                        material,
+                        self.lights,
+                        self.specular,
+                        position,
+                        normal,
+                        self.eye,
+                    )
+                    .to_array();
+                    for (slot, color) in out.iter_mut().zip(lit) {
+                        *slot = color.clamp(Vec3::ZERO, Vec3::ONE);
+                    }
+                });
         }
         colors
     }
@@ -856,8 +1051,7 @@ impl ShadeContext<'_, '_> {
         method: Method,
         sink: &S,
         background: Vec3,
-        width: u32,
-        height: u32,
+        mut target: Buffer2d<S::Pixel>,
         timings: &mut StageTimings,
         adaptive_counts: &mut Option<[u64; 3]>,
     ) -> Buffer2d<S::Pixel> {
@@ -867,11 +1061,12 @@ impl ShadeContext<'_, '_> {
             *adaptive_counts = Some([0; 3]);
         }
         if g.triangles.is_empty() {
-            return Buffer2d::new(width, height, clear);
+            target.as_mut_slice().fill(clear);
+            return target;
         }
-        // Every draw call clears each tile to `clear` itself, so the target
-        // only needs memory, not a first full-frame write.
-        let mut target = S::uninitialised_target(width, height);
+        // Every draw call writes each tile whole (clearing it to `clear`
+        // itself), so the target only needs memory, not a first full-frame
+        // write, and a reused target's old contents never show.
         match method {
             Method::Flat => {
                 let start = Instant::now();
@@ -1150,6 +1345,49 @@ mod group_path_tests {
         check(&Encoded(Encoding::Srgb), true, CullMode::Front);
         check(&LinearSink, false, CullMode::Back);
         check(&LinearSink, true, CullMode::None);
+    }
+
+    #[test]
+    fn four_lane_vertex_colors_are_the_lit_vertices() {
+        let scene = scene();
+        let camera = scene.camera.unwrap();
+        let geometry = Geometry::build(&scene, &camera, 1.5);
+        // Two objects of odd vertex counts: spans and short last chunks.
+        assert!(geometry.spans.iter().any(|s| (s.end - s.start) % 4 != 0));
+        for specular in [Specular::Reflect, Specular::Halfway] {
+            let context = ShadeContext {
+                geometry: &geometry,
+                lights: &scene.lights,
+                specular,
+                eye: camera.eye,
+                two_sided: true,
+                flat_normal: FlatNormal::default(),
+                normals: NormalInterpolation::Renormalize,
+                tolerance_codes: 1.0,
+                encoding: Encoding::Linear,
+            };
+            for back in [false, true] {
+                let colors = context.vertex_colors(back);
+                let mut expected = Vec::new();
+                for span in &geometry.spans {
+                    let material = &geometry.materials[span.material as usize];
+                    for i in span.start..span.end {
+                        let n = geometry.world_normal[i];
+                        expected.push(context.lit(
+                            material,
+                            geometry.world_position[i],
+                            if back { -n } else { n },
+                        ));
+                    }
+                }
+                let bits = |c: &[Vec3]| -> Vec<[u32; 3]> {
+                    c.iter().map(|v| v.to_array().map(f32::to_bits)).collect()
+                };
+                assert_eq!(bits(&colors), bits(&expected), "{specular:?} back {back}");
+                // Negative test: the same colours one vertex off differ.
+                assert_ne!(bits(&colors[1..]), bits(&expected[..expected.len() - 1]));
+            }
+        }
     }
 
     #[test]

@@ -10,7 +10,10 @@ use lucerna_reflection::{Light, Material, Specular, shade};
 
 use crate::bench_scenes::{AnchorSphere, anchor_lights};
 use crate::render::{NormalInterpolation, render_impl, resolve_box};
-use crate::{Camera, Encoding, Frame, Method, Object, RenderOptions, Scene, render, render_linear};
+use crate::{
+    Camera, Encoding, Frame, Method, Object, RenderOptions, Scene, render, render_into,
+    render_linear, render_linear_into,
+};
 
 fn material() -> Material {
     Material::new(
@@ -548,6 +551,81 @@ fn empty_scene_is_background() {
     };
     let frame = render(&scene, &o);
     assert!(frame.pixels.iter().all(|&p| p == [128, 64, 255, 255]));
+}
+
+/// A frame full of values no render produces (alpha 4, linear 7), of the
+/// given size: what `render_into` must overwrite completely.
+fn garbage_frame(width: u32, height: u32) -> Frame {
+    let n = width as usize * height as usize;
+    Frame {
+        width,
+        height,
+        pixels: vec![[1, 2, 3, 4]; n],
+        linear: Some(Buffer2d::new(width, height, Vec3::splat(7.0))),
+        ..Frame::default()
+    }
+}
+
+#[test]
+fn rendering_into_a_used_frame_gives_a_fresh_frame() {
+    let scene = AnchorSphere::LowPoly.scene();
+    let (width, height) = (67, 37);
+    for method in Method::ALL {
+        for ssaa in [1, 2] {
+            let o = RenderOptions {
+                ssaa,
+                background: Vec3::new(0.1, 0.2, 0.3),
+                ..options(width, height, method)
+            };
+            for linear in [false, true] {
+                let fresh = if linear {
+                    render_linear(&scene, &o)
+                } else {
+                    render(&scene, &o)
+                };
+                // A frame of the right size full of garbage, one of another
+                // size, and an empty one: all give the fresh frame's bytes.
+                for mut reused in [
+                    garbage_frame(width, height),
+                    garbage_frame(5, 3),
+                    Frame::default(),
+                ] {
+                    // The check can fail: the garbage is not a rendered frame.
+                    assert_ne!(reused.pixels, fresh.pixels);
+                    for _ in 0..2 {
+                        if linear {
+                            render_linear_into(&scene, &o, &mut reused);
+                        } else {
+                            render_into(&scene, &o, &mut reused);
+                        }
+                        let what = format!("{method} ssaa {ssaa} linear {linear}");
+                        assert_eq!(reused.pixels, fresh.pixels, "{what}");
+                        assert_eq!((reused.width, reused.height), (width, height), "{what}");
+                        let bits = |f: &Frame| {
+                            f.linear.as_ref().map(|l| {
+                                l.as_slice()
+                                    .iter()
+                                    .map(|c| c.to_array().map(f32::to_bits))
+                                    .collect::<Vec<_>>()
+                            })
+                        };
+                        assert_eq!(bits(&reused), bits(&fresh), "{what}");
+                    }
+                }
+            }
+        }
+    }
+    // No triangles: the reused target is filled with the background.
+    let mut reused = garbage_frame(10, 10);
+    render_into(
+        &Scene::default(),
+        &options(10, 10, Method::Flat),
+        &mut reused,
+    );
+    assert_eq!(
+        reused.pixels,
+        render(&Scene::default(), &options(10, 10, Method::Flat)).pixels
+    );
 }
 
 #[test]

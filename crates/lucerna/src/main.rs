@@ -443,18 +443,23 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     check_options(&args.shared, &options)?;
     let scene = &loaded.scene;
     let needs_linear = format.needs_linear();
-    let render_once = || {
+    // Every frame renders into the previous one's memory (`render_into`),
+    // as an application drawing frame after frame would: each timed frame
+    // still writes every pixel, but does not pay a fresh zero-filled
+    // allocation of its output.
+    let render_once = |frame: &mut lucerna_shading::Frame| {
         if needs_linear {
-            lucerna_shading::render_linear(scene, &options)
+            lucerna_shading::render_linear_into(scene, &options, frame);
         } else {
-            lucerna_shading::render(scene, &options)
+            lucerna_shading::render_into(scene, &options, frame);
         }
     };
 
     // With --frames the first render is an untimed warm-up; without, it is
     // the one timed frame.
     let start = Instant::now();
-    let mut frame = render_once();
+    let mut frame = lucerna_shading::Frame::default();
+    render_once(&mut frame);
     let first_ms = start.elapsed().as_secs_f64() * 1e3;
     let mut frame_ms = Vec::new();
     let mut stage_samples: Vec<StageTimings> = Vec::new();
@@ -462,7 +467,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         let bar = progress(Some(u64::from(n)), "rendering");
         for _ in 0..n {
             let start = Instant::now();
-            frame = render_once();
+            render_once(&mut frame);
             frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
             stage_samples.push(frame.timings);
             bar.inc(1);
@@ -482,12 +487,16 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     if args.shared.timings {
         print_timings(load_ms, &loaded, &stages, encode_ms, &frame_ms);
         if let Some([flat, gouraud, phong]) = frame.adaptive_counts {
-            let total = (flat + gouraud + phong).max(1) as f64;
+            // Only triangles with a visible sample are decided (hidden and
+            // off-screen ones cost nothing), so the shares are of those.
+            let decided = flat + gouraud + phong;
+            let total = decided.max(1) as f64;
             println!(
-                "adaptive  flat {flat} ({:.1} %), gouraud {gouraud} ({:.1} %), phong {phong} ({:.1} %) triangles",
+                "adaptive  flat {flat} ({:.1} %), gouraud {gouraud} ({:.1} %), phong {phong} ({:.1} %) of the {decided} decided triangles (those with a visible sample; {} in the scene)",
                 100.0 * flat as f64 / total,
                 100.0 * gouraud as f64 / total,
-                100.0 * phong as f64 / total
+                100.0 * phong as f64 / total,
+                scene.triangle_count()
             );
         }
     }
