@@ -6,7 +6,8 @@
 //! the Kenney taxi and the Utah teapot) against the ray cast of the same
 //! mesh, for every
 //! [`sweep::VARIANTS`] entry; measures interior and all-pixel error and the
-//! median frame time at 1 and 2 threads; writes `docs/chart.csv`, the charts
+//! frame time at 1 and 2 threads (the fastest of 15 frames, the methods
+//! interleaved frame by frame: [`sweep::time_case`]); writes `docs/chart.csv`, the charts
 //! (`docs/chart-error-vs-triangles.{svg,png}`,
 //! `docs/chart-error-vs-time.{svg,png}`) and `docs/accuracy-table.md`.
 //!
@@ -68,13 +69,13 @@ pub(crate) fn run_sweep(plan: &Plan, root: &Path, verbose: bool) -> Result<Vec<R
         let coverage = case.raster_coverage(plan.protocol);
         let scene = case.scene();
         let options = render_options(plan.protocol);
-        for variant in VARIANTS {
+        let times = match &plan.timing {
+            Some(timing) => sweep::time_case(&scene, VARIANTS, timing)?,
+            None => vec![Vec::new(); VARIANTS.len()],
+        };
+        for (variant, time) in VARIANTS.iter().zip(&times) {
             let frame = (variant.render)(&scene, &options);
             let metrics = measure(truth, &frame, &coverage)?;
-            let ms = match &plan.timing {
-                Some(timing) => sweep::time_frames(&scene, variant, timing)?,
-                None => Vec::new(),
-            };
             rows.push(Row {
                 family: case.family.to_owned(),
                 case: case.name.clone(),
@@ -82,7 +83,8 @@ pub(crate) fn run_sweep(plan: &Plan, root: &Path, verbose: bool) -> Result<Vec<R
                 triangles: case.mesh.triangle_count(),
                 method: variant.name.to_owned(),
                 metrics,
-                ms,
+                ms: time.iter().map(|t| t.min).collect(),
+                ms_median: time.iter().map(|t| t.median).collect(),
                 shares: Row::shares_of(&frame),
             });
         }
@@ -224,12 +226,16 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
         rayon::current_num_threads()
     );
     let machine = machine_description();
+    let timing = plan.timing.as_ref().map_or_else(
+        || "no frames (not timed)".to_owned(),
+        |t| format!("{} frames at {}²", t.frames, t.size),
+    );
     let rows = run_sweep(&plan, &root, true)?;
     let methods: Vec<&str> = VARIANTS.iter().map(|v| v.name).collect();
     write(&out.join("chart.csv"), &to_csv(&rows))?;
     write(
         &out.join("accuracy-table.md"),
-        &accuracy_table(&rows, &methods, &how, &machine),
+        &accuracy_table(&rows, &methods, &how, &machine, &timing),
     )?;
     plot::draw_all(&out, &rows, &methods)?;
     eprintln!(

@@ -7,16 +7,25 @@
 //!    the scene's bounds is dropped (its ambient term is kept); everything
 //!    below shades with the lights that remain.
 //! 2. One deferred pass: the first visible pixel of a triangle decides it
-//!    ([`ShadeContext::decide`], cached per triangle in a `OnceLock`; its
-//!    vertices are lit once each, by the first decision that needs them), so
-//!    back-facing, off-screen and hidden triangles cost nothing; every pixel
-//!    then takes its triangle's flat colour, interpolated vertex colours or
-//!    per-pixel lighting. A decision is a pure function of the triangle, so
-//!    the frame is bit-identical for any thread count.
+//!    ([`ShadeContext::decide`]; the decision is one byte per triangle, its
+//!    vertices are lit once each into per-vertex cells by the first decision
+//!    that needs them), so back-facing, off-screen and hidden triangles cost
+//!    nothing; every pixel then takes its triangle's flat colour (the mean
+//!    of its vertex colours), its interpolated vertex colours or per-pixel
+//!    lighting. A decision is a pure function of the triangle, so the frame
+//!    is bit-identical for any thread count.
+//!
+//! A decision first tries the vertex rule ([`gouraud_error_bound`]: a
+//! Taylor bound on |Phong − Gouraud| from the vertex data alone, no lighting
+//! between the vertices), which settles the small, smooth triangles of a
+//! fine mesh cheaply; where it does not apply or is too loose, the seven
+//! samples decide (vertices, edge midpoints, centroid, and the specular
+//! lobe against the normals' spread).
 //!
 //! [`Method::Adaptive`]: crate::Method::Adaptive
 //! [`RenderOptions::tolerance_codes`]: crate::RenderOptions::tolerance_codes
 
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::{LazyLock, OnceLock};
 use std::time::Instant;
 
@@ -267,7 +276,7 @@ fn light_reach(light: &Light, materials: &[Material], min: Vec3, max: Vec3) -> f
 
 /// A material's specular lobe, as the decisions need it.
 #[derive(Clone, Copy, Debug)]
-struct Lobe {
+pub(crate) struct Lobe {
     /// Whether the material has any specular (`ks` not zero).
     has_specular: bool,
     /// The exponent α (at least 1e-3).
@@ -282,7 +291,7 @@ struct Lobe {
 }
 
 impl Lobe {
-    fn new(material: &Material, specular: Specular, lobe_fraction: f32) -> Lobe {
+    pub(crate) fn new(material: &Material, specular: Specular, lobe_fraction: f32) -> Lobe {
         let alpha = material.shininess().max(1e-3);
         // Half width of the lobe at half height, in the lobe's own angle.
         let lobe = 0.5f32.powf(1.0 / alpha).clamp(-1.0, 1.0).acos();
@@ -312,6 +321,9 @@ struct FrameBudget<'v> {
     sampled_codes: f32,
     /// [`ReachingLights::skipped_linear`].
     skipped_linear: f32,
+    /// Whether [`gouraud_error_bound`] can apply to this frame's lights
+    /// (no spot light, no light with a range).
+    bounded_lights: bool,
 }
 
 impl ShadeContext<'_, '_> {
@@ -354,11 +366,15 @@ impl ShadeContext<'_, '_> {
                 .collect(),
             sampled_codes: tuning.sampled_share * self.tolerance_codes,
             skipped_linear: reaching.skipped_linear,
+            bounded_lights: reaching.lights.iter().all(|l| match l.kind() {
+                LightKind::Directional { .. } => true,
+                LightKind::Point { attenuation, .. } => attenuation.range().is_none(),
+                LightKind::Spot { .. } => false,
+            }),
         };
-        let decisions: Vec<OnceLock<Decision>> = (0..g.triangles.len())
-            .into_par_iter()
-            .with_min_len(TRIANGLE_CHUNK)
-            .map(|_| OnceLock::new())
+        // One byte per triangle (a zeroed allocation: `UNDECIDED` is 0).
+        let decisions: Vec<AtomicU8> = (0..g.triangles.len())
+            .map(|_| AtomicU8::new(UNDECIDED))
             .collect();
         timings.shade_ms += ms_since(start);
         let start = Instant::now();
@@ -370,8 +386,10 @@ impl ShadeContext<'_, '_> {
         };
         rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
         let mut counts = [0u64; 3];
-        for decision in decisions.iter().filter_map(OnceLock::get) {
-            counts[decision.index()] += 1;
+        for decision in &decisions {
+            if let Some(decided) = Decision::from_code(decision.load(Ordering::Relaxed)) {
+                counts[decided as usize] += 1;
+            }
         }
         *adaptive_counts = Some(counts);
         timings.raster_ms += ms_since(start);
@@ -462,6 +480,13 @@ impl ShadeContext<'_, '_> {
             *budget.vertex_colors[i]
                 .get_or_init(|| self.lit(material, g.world_position[i], g.world_normal[i]))
         });
+        let lobe = budget.lobes[material_index(g.materials.as_slice(), material)];
+        if budget.bounded_lights
+            && let Some(decision) =
+                self.decide_from_vertices(material, &lobe, position, normal, vertex, budget)
+        {
+            return decision;
+        }
         let blend = |v: [Vec3; 3], w: Vec3| v[0] * w.x + v[1] * w.y + v[2] * w.z;
         let phong = self.lit4(
             material,
@@ -486,17 +511,57 @@ impl ShadeContext<'_, '_> {
                 <= budget.sampled_codes
         };
         let candidate = if within(high - low) {
-            Decision::Flat(phong[3])
+            Decision::Flat
         } else if within(gouraud_gap) {
-            Decision::Gouraud(vertex)
+            Decision::Gouraud
         } else {
             return Decision::Phong;
         };
-        let lobe = budget.lobes[material_index(g.materials.as_slice(), material)];
         if self.highlight_resolved(&lobe, material, position, normal, low.min_element(), budget) {
             candidate
         } else {
             Decision::Phong
+        }
+    }
+
+    /// The vertex rule: flat or Gouraud from the triangle's own vertex data
+    /// when [`gouraud_error_bound`] proves the choice within the budget
+    /// (no lighting between the vertices), `None` where the bound does not
+    /// apply or is too loose and the seven samples must decide.
+    #[inline]
+    fn decide_from_vertices(
+        &self,
+        material: &Material,
+        lobe: &Lobe,
+        position: [Vec3; 3],
+        normal: [Vec3; 3],
+        vertex: [Vec3; 3],
+        budget: &FrameBudget<'_>,
+    ) -> Option<Decision> {
+        let low = vertex[0].min(vertex[1]).min(vertex[2]);
+        let high = vertex[0].max(vertex[1]).max(vertex[2]);
+        // A clamped vertex may hide how far above 1 it was: Gouraud then
+        // interpolates values the bound does not describe.
+        if high.max_element() >= 1.0 {
+            return None;
+        }
+        let error = gouraud_error_bound(
+            material,
+            lobe,
+            self.lights,
+            self.specular,
+            self.eye,
+            position,
+            normal,
+        )? + Vec3::splat(budget.skipped_linear);
+        // Phong's level on the triangle is at least Gouraud's less the error.
+        let slope = code_slope3(self.encoding, (low - error).max(Vec3::ZERO));
+        if ((high - low + error) * slope).max_element() <= budget.sampled_codes {
+            Some(Decision::Flat)
+        } else if (error * slope).max_element() <= budget.sampled_codes {
+            Some(Decision::Gouraud)
+        } else {
+            None
         }
     }
 
@@ -583,14 +648,179 @@ impl ShadeContext<'_, '_> {
     }
 }
 
+/// Normal spreads up to this cosine (about 11.5°) are bounded from the
+/// vertices ([`gouraud_error_bound`]); wider ones are left to the samples.
+const BOUNDED_COS_SPREAD: f32 = 0.98;
+
+/// The largest angle (radians) a triangle may subtend from a light or the
+/// eye for [`gouraud_error_bound`] to apply.
+const BOUNDED_SUBTENSE: f32 = 0.25;
+
+/// Slack on the Taylor bound of [`gouraud_error_bound`] for what it leaves
+/// out: the renormalised normal's angle is not exactly linear along a
+/// segment (a third-order term at these spreads).
+const TAYLOR_SLACK: f32 = 1.1;
+
+/// An upper bound, per channel in linear light, on |Phong − Gouraud| (both
+/// before clamping) anywhere on the triangle, from its vertex data alone:
+/// `None` where the bound does not apply (a spot light or a light with a
+/// range, normals not unit or spread wider than [`BOUNDED_COS_SPREAD`], a
+/// triangle subtending more than [`BOUNDED_SUBTENSE`] from a light or the
+/// eye, a diffuse terminator crossing it, a Blinn half vector near zero).
+///
+/// Per light and term `T = c·att(p)·g(θ)` (`g = cos θ` for diffuse,
+/// `cos^α θ` for specular), Taylor's theorem on the triangle gives
+/// `|T − I T| ≤ ½ max |T''|` with the second derivative taken along any
+/// segment from a point to a vertex (parameter 0 … 1), and
+/// `|T''| ≤ c·att_max·(A₂ + 2·A₁·G₁·Θ + M·Θ²)`: `Θ` the most the lobe's
+/// angle can change along such a segment (normals spread `s` from their
+/// mean: 2s, `r·v` doubles it; plus the triangle's subtense `ψ` from the
+/// light and the eye), `A₁ = ψ`-scaled `|att'/att| ≤ 2/d`,
+/// `A₂ = 8·(L/d)²` from `|att''/att| ≤ 8/d²`, `G₁ = max |g'|` (1, or
+/// `√α`), `M = max |g''|` (1, or `α` for `α ≥ 2`). The specular term is
+/// also bounded by its largest value on the triangle (Phong's and
+/// Gouraud's are both between 0 and it), whichever is smaller.
+pub(crate) fn gouraud_error_bound(
+    material: &Material,
+    lobe: &Lobe,
+    lights: &[Light],
+    specular: Specular,
+    eye: Vec3,
+    position: [Vec3; 3],
+    normal: [Vec3; 3],
+) -> Option<Vec3> {
+    for n in normal {
+        if (n.length_squared() - 1.0).abs() > 1e-3 {
+            return None;
+        }
+    }
+    let mean_normal = (normal[0] + normal[1] + normal[2]).normalize_or_zero();
+    let cos_spread = normal
+        .iter()
+        .map(|&n| mean_normal.dot(n))
+        .fold(1.0f32, f32::min);
+    if mean_normal == Vec3::ZERO || cos_spread < BOUNDED_COS_SPREAD {
+        return None;
+    }
+    // 1 − cos s ≥ s²/2 · (1 − s²/12), and s < 0.21 here.
+    let spread = (2.01 * (1.0 - cos_spread)).max(0.0).sqrt();
+    let centroid = (position[0] + position[1] + position[2]) / 3.0;
+    let radius = position
+        .iter()
+        .map(|&p| p.distance(centroid))
+        .fold(0.0f32, f32::max);
+    // Every segment inside the triangle is at most twice the radius long.
+    let segment = 2.0 * radius;
+    let eye_distance = eye.distance(centroid) - radius;
+    let has_specular = lobe.has_specular;
+    let (to_eye, eye_subtense) = if has_specular {
+        if eye_distance <= 0.0 || segment > BOUNDED_SUBTENSE * eye_distance {
+            return None;
+        }
+        ((eye - centroid).normalize_or_zero(), segment / eye_distance)
+    } else {
+        (Vec3::ZERO, 0.0)
+    };
+    let mut error = Vec3::ZERO;
+    for light in lights {
+        let (to_light, att_max, light_subtense, a1, a2) = match *light.kind() {
+            LightKind::Directional { direction } => (-direction, 1.0, 0.0, 0.0, 0.0),
+            LightKind::Point {
+                position: at,
+                attenuation,
+            } => {
+                if attenuation.range().is_some() {
+                    return None;
+                }
+                let distance = at.distance(centroid);
+                let nearest = distance - radius;
+                if nearest <= 0.0 || segment > BOUNDED_SUBTENSE * nearest {
+                    return None;
+                }
+                let psi = segment / nearest;
+                (
+                    (at - centroid) / distance,
+                    attenuation.factor(nearest),
+                    psi,
+                    2.0 * psi,
+                    8.0 * psi * psi,
+                )
+            }
+            LightKind::Spot { .. } => return None,
+        };
+        // Diffuse: the angle between normal and light moves at most this far
+        // from the centroid's anywhere on the triangle.
+        let cos_centroid = mean_normal.dot(to_light);
+        let reach = spread + 0.5 * light_subtense;
+        if cos_centroid < -reach {
+            // Facing away everywhere: neither term lights any point.
+            continue;
+        }
+        if cos_centroid <= reach {
+            // The terminator may cross the triangle (the clamp's kink).
+            return None;
+        }
+        let theta = 2.0 * spread + light_subtense;
+        let curvature = a2 + 2.0 * a1 * theta + theta * theta;
+        error += material.kd() * light.diffuse() * (0.5 * TAYLOR_SLACK * att_max * curvature);
+        if !has_specular || !light.has_specular() {
+            continue;
+        }
+        // Specular: the lobe's angle at the centroid and how far it moves.
+        let (cos_lobe, reach) = match specular {
+            Specular::Reflect => {
+                let reflected = mean_normal * (2.0 * cos_centroid) - to_light;
+                (
+                    reflected.dot(to_eye),
+                    2.0 * spread + 0.5 * (light_subtense + eye_subtense),
+                )
+            }
+            Specular::Halfway => {
+                let sum = to_light + to_eye;
+                let length = sum.length();
+                if length < 0.5 {
+                    return None;
+                }
+                (
+                    mean_normal.dot(sum / length),
+                    spread + (light_subtense + eye_subtense) / length,
+                )
+            }
+        };
+        let cos_lobe = cos_lobe.clamp(-1.0, 1.0);
+        let (sin_reach, cos_reach) = reach.min(std::f32::consts::PI).sin_cos();
+        // The largest lobe cosine on the triangle: cos(max(θ − reach, 0)).
+        let cos_nearest = if cos_lobe >= cos_reach {
+            1.0
+        } else {
+            let sin_lobe = (1.0 - cos_lobe * cos_lobe).max(0.0).sqrt();
+            cos_lobe * cos_reach + sin_lobe * sin_reach
+        };
+        if cos_nearest <= 0.0 {
+            continue;
+        }
+        let peak = cos_nearest.min(1.0).powf(lobe.alpha);
+        let bound = if lobe.alpha >= 2.0 {
+            let theta = 2.0 * reach;
+            let curvature = a2 + 2.0 * a1 * lobe.alpha.sqrt() * theta + lobe.alpha * theta * theta;
+            (0.5 * TAYLOR_SLACK * curvature).min(peak)
+        } else {
+            peak
+        };
+        error += material.ks() * light.specular() * (att_max * bound);
+    }
+    error.is_finite().then_some(error)
+}
+
 /// The adaptive resolve stage: each pixel's triangle decided on first sight,
 /// flat and Gouraud pixels from the decision, the Phong ones (and, two-sided,
 /// every back-facing one) lit per pixel, four lanes per `shade_x4` call.
 struct AdaptiveResolve<'a, 'g, 'x, 'v, S> {
     context: &'a ShadeContext<'g, 'x>,
     sink: &'a S,
-    /// One cell per triangle, filled by its first visible pixel.
-    decisions: &'a [OnceLock<Decision>],
+    /// One [`Decision::code`] per triangle ([`UNDECIDED`] until its first
+    /// visible pixel).
+    decisions: &'a [AtomicU8],
     budget: &'a FrameBudget<'v>,
 }
 
@@ -604,16 +834,47 @@ impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
             return None;
         }
         let triangle = visible.triangle;
-        let decision = self.decisions[triangle as usize]
-            .get_or_init(|| self.context.decide(triangle, self.budget));
-        match *decision {
-            Decision::Flat(color) => Some(color),
-            Decision::Gouraud([a, b, c]) => {
-                let w = visible.barycentric;
-                Some(a * w.x + b * w.y + c * w.z)
-            }
-            Decision::Phong => None,
+        let decision = self.decision(triangle);
+        if decision == Decision::Phong {
+            return None;
         }
+        let [a, b, c] = self.vertex_colors(triangle);
+        Some(if decision == Decision::Flat {
+            (a + b + c) / 3.0
+        } else {
+            let w = visible.barycentric;
+            a * w.x + b * w.y + c * w.z
+        })
+    }
+
+    /// The triangle's decision, made here if this is its first visible
+    /// pixel.
+    #[inline(always)]
+    fn decision(&self, triangle: u32) -> Decision {
+        let cell = &self.decisions[triangle as usize];
+        // Acquire: the vertex colours the decision lit are visible here. Two
+        // threads deciding one triangle at once store the same code.
+        Decision::from_code(cell.load(Ordering::Acquire)).unwrap_or_else(|| {
+            let decided = self.context.decide(triangle, self.budget);
+            cell.store(decided.code(), Ordering::Release);
+            decided
+        })
+    }
+
+    /// The triangle's vertex colours (lit by its decision already).
+    #[inline(always)]
+    fn vertex_colors(&self, triangle: u32) -> [Vec3; 3] {
+        let g = self.context.geometry;
+        g.triangles[triangle as usize].map(|i| {
+            let i = i as usize;
+            *self.budget.vertex_colors[i].get_or_init(|| {
+                self.context.lit(
+                    g.material_of_triangle(triangle),
+                    g.world_position[i],
+                    g.world_normal[i],
+                )
+            })
+        })
     }
 }
 
@@ -628,6 +889,35 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
 
     #[inline(always)]
     fn resolve_x4(&self, _x: u32, _y: u32, visible: &[Option<Visible>; 4], out: &mut [S::Pixel]) {
+        // The common case of a larger triangle: four covered pixels of one
+        // front-facing triangle, decided once.
+        if let [Some(first), Some(b), Some(c), Some(d)] = visible
+            && out.len() >= 4
+            && [b, c, d].iter().all(|v| v.triangle == first.triangle)
+            && (!self.context.two_sided || visible.iter().flatten().all(|v| v.front_facing))
+        {
+            match self.decision(first.triangle) {
+                Decision::Phong => {
+                    // Bit-identical to `pixel_color` lane by lane.
+                    let colors = self.context.pixel_colors_x4(visible);
+                    for (slot, color) in out.iter_mut().zip(colors) {
+                        *slot = self.sink.pixel(color);
+                    }
+                }
+                Decision::Flat => {
+                    let [a, b, c] = self.vertex_colors(first.triangle);
+                    out[..4].fill(self.sink.pixel((a + b + c) / 3.0));
+                }
+                Decision::Gouraud => {
+                    let [a, b, c] = self.vertex_colors(first.triangle);
+                    for (slot, v) in out.iter_mut().zip(visible.iter().flatten()) {
+                        let w = v.barycentric;
+                        *slot = self.sink.pixel(a * w.x + b * w.y + c * w.z);
+                    }
+                }
+            }
+            return;
+        }
         let mut per_pixel: [Option<Visible>; 4] = [None; 4];
         let mut any = false;
         for (k, slot) in out.iter_mut().enumerate().take(4) {
@@ -665,26 +955,235 @@ fn material_index(materials: &[Material], material: &Material) -> usize {
     index.min(materials.len().saturating_sub(1))
 }
 
-/// [`Method::Adaptive`]'s choice for one triangle.
+/// [`Decision::code`] of a triangle not decided yet.
+const UNDECIDED: u8 = 0;
+
+/// [`Method::Adaptive`]'s choice for one triangle, one byte per triangle
+/// in a frame (the colours live in the per-vertex cells).
 ///
 /// [`Method::Adaptive`]: crate::Method::Adaptive
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
 enum Decision {
-    /// One colour: the centroid's Phong value.
-    Flat(Vec3),
+    /// One colour: the mean of the (clamped) vertex colours.
+    Flat = 0,
     /// The (clamped) vertex colours, interpolated.
-    Gouraud([Vec3; 3]),
+    Gouraud = 1,
     /// Lit per pixel.
-    Phong,
+    Phong = 2,
 }
 
 impl Decision {
-    /// 0 flat, 1 Gouraud, 2 Phong (the index into `Frame::adaptive_counts`).
-    fn index(self) -> usize {
-        match self {
-            Decision::Flat(_) => 0,
-            Decision::Gouraud(_) => 1,
-            Decision::Phong => 2,
+    /// The cell value (never [`UNDECIDED`]); `self as usize` is the index
+    /// into `Frame::adaptive_counts`.
+    fn code(self) -> u8 {
+        self as u8 + 1
+    }
+
+    /// The decision stored as `code`, `None` for [`UNDECIDED`].
+    fn from_code(code: u8) -> Option<Decision> {
+        match code {
+            1 => Some(Decision::Flat),
+            2 => Some(Decision::Gouraud),
+            3 => Some(Decision::Phong),
+            _ => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! [`gouraud_error_bound`] against the error it bounds, measured on a
+    //! dense barycentric grid of random small triangles.
+
+    use super::*;
+    use lucerna_reflection::{Attenuation, shade};
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+    /// One random configuration: a small triangle on the unit sphere with
+    /// jittered normals, a point or directional light, an eye, a material.
+    #[derive(Clone, Debug)]
+    struct Case {
+        position: [Vec3; 3],
+        normal: [Vec3; 3],
+        light: Light,
+        eye: Vec3,
+        material: Material,
+        specular: Specular,
+    }
+
+    fn unit(v: [f32; 3]) -> Vec3 {
+        Vec3::from_array(v).normalize_or(Vec3::Z)
+    }
+
+    fn cases() -> impl Strategy<Value = Case> {
+        let direction = || prop::array::uniform3(-1.0f32..1.0);
+        (
+            direction(),
+            prop::array::uniform3(direction()),
+            prop::array::uniform3(direction()),
+            0.002f32..0.12,
+            direction(),
+            1.5f32..6.0,
+            any::<bool>(),
+            direction(),
+            0.0f32..1.0,
+            1.0f32..300.0,
+            any::<bool>(),
+        )
+            .prop_map(
+                |(
+                    centre,
+                    offsets,
+                    jitter,
+                    size,
+                    to_light,
+                    distance,
+                    point,
+                    to_eye,
+                    ks,
+                    alpha,
+                    blinn,
+                )| {
+                    let centre = unit(centre);
+                    let position =
+                        offsets.map(|o| (centre + Vec3::from_array(o) * size).normalize());
+                    // Normals off the sphere's by up to half the size.
+                    let mut normal = position;
+                    for (n, j) in normal.iter_mut().zip(jitter) {
+                        *n = (*n + Vec3::from_array(j) * (0.5 * size)).normalize();
+                    }
+                    let light_direction = unit(to_light);
+                    let kind = if point {
+                        LightKind::Point {
+                            position: light_direction * distance,
+                            attenuation: Attenuation::new(1.0, 0.09, 0.032).unwrap(),
+                        }
+                    } else {
+                        LightKind::Directional {
+                            direction: -light_direction,
+                        }
+                    };
+                    Case {
+                        position,
+                        normal,
+                        light: Light::new(
+                            kind,
+                            Vec3::splat(0.1),
+                            Vec3::splat(1.6),
+                            Vec3::splat(1.6),
+                        )
+                        .unwrap(),
+                        eye: (centre + unit(to_eye)).normalize() * (distance * 0.8 + 0.5),
+                        material: Material::new(
+                            Vec3::splat(0.08),
+                            Vec3::new(0.7, 0.385, 0.21),
+                            Vec3::splat(ks),
+                            alpha,
+                            Vec3::ZERO,
+                        )
+                        .unwrap(),
+                        specular: if blinn {
+                            Specular::Halfway
+                        } else {
+                            Specular::Reflect
+                        },
+                    }
+                },
+            )
+    }
+
+    /// The largest |Phong − Gouraud| per channel (unclamped) over a
+    /// barycentric grid of the triangle.
+    fn measured_error(case: &Case) -> Vec3 {
+        let lights = [case.light];
+        let lit = |p: Vec3, n: Vec3| shade(&case.material, &lights, case.specular, p, n, case.eye);
+        let vertex = [0, 1, 2].map(|i| lit(case.position[i], case.normal[i]));
+        const STEPS: u32 = 24;
+        let mut worst = Vec3::ZERO;
+        for i in 0..=STEPS {
+            for j in 0..=STEPS - i {
+                let w = Vec3::new(i as f32, j as f32, (STEPS - i - j) as f32) / STEPS as f32;
+                let blend = |v: [Vec3; 3]| v[0] * w.x + v[1] * w.y + v[2] * w.z;
+                let phong = lit(blend(case.position), blend(case.normal).normalize());
+                worst = worst.max((phong - blend(vertex)).abs());
+            }
+        }
+        worst
+    }
+
+    fn bound(case: &Case) -> Option<Vec3> {
+        gouraud_error_bound(
+            &case.material,
+            &Lobe::new(&case.material, case.specular, LOBE_FRACTION),
+            &[case.light],
+            case.specular,
+            case.eye,
+            case.position,
+            case.normal,
+        )
+    }
+
+    fn runner(cases: u32) -> TestRunner {
+        let config = Config {
+            cases,
+            ..Config::default()
+        };
+        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[6; 32]))
+    }
+
+    #[test]
+    fn the_vertex_bound_holds_on_every_grid_point() {
+        let applied = std::cell::Cell::new(0u32);
+        runner(400)
+            .run(&cases(), |case| {
+                if let Some(bound) = bound(&case) {
+                    applied.set(applied.get() + 1);
+                    let measured = measured_error(&case);
+                    prop_assert!(
+                        measured.cmple(bound + Vec3::splat(2e-6)).all(),
+                        "measured {measured} > bound {bound} for {case:?}"
+                    );
+                }
+                Ok(())
+            })
+            .unwrap();
+        // The rule must apply to most of these small triangles.
+        let applied = applied.get();
+        assert!(applied > 200, "applied to {applied} of 400");
+    }
+
+    /// The negative control: the bound of the same triangle without its
+    /// specular terms (as if ks were 0) is exceeded, so the check above can
+    /// fail and the specular part of the bound is needed.
+    #[test]
+    fn the_bound_without_its_specular_terms_is_exceeded() {
+        let exceeded = std::cell::Cell::new(0u32);
+        let result = runner(400).run(&cases(), |case| {
+            let matte = Material::new(
+                case.material.ka(),
+                case.material.kd(),
+                Vec3::ZERO,
+                case.material.shininess(),
+                Vec3::ZERO,
+            )
+            .unwrap();
+            let diffuse_only = Case {
+                material: matte,
+                ..case.clone()
+            };
+            if bound(&case).is_some()
+                && let Some(diffuse) = bound(&diffuse_only)
+                && !measured_error(&case)
+                    .cmple(diffuse + Vec3::splat(2e-6))
+                    .all()
+            {
+                exceeded.set(exceeded.get() + 1);
+            }
+            Ok(())
+        });
+        assert!(result.is_ok());
+        assert!(exceeded.get() > 0, "the diffuse-only bound always held");
     }
 }

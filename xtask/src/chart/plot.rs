@@ -308,7 +308,7 @@ where
         Axes {
             x,
             y,
-            x_desc: "median frame time, ms",
+            x_desc: "frame time, ms (fastest of the point's frames)",
             y_desc: "interior RMSE, sRGB 8-bit codes",
             x_labels: Some(30),
         },

@@ -21,8 +21,12 @@ pub(crate) struct Row {
     pub method: String,
     /// The accuracy metrics.
     pub metrics: Metrics,
-    /// Median frame time per thread count (ms), empty without timing.
+    /// The point's frame time per thread count (ms): the fastest of the
+    /// timed frames (see `sweep::time_case`); empty without timing.
     pub ms: Vec<f64>,
+    /// The median of the same frames per thread count (ms): with `ms`, the
+    /// point's spread; empty without timing (and in CSVs from before it).
+    pub ms_median: Vec<f64>,
     /// `adaptive` only: the shares (0–1) of the triangles it decided (those
     /// with a visible sample in the accuracy render) that it gave flat,
     /// Gouraud and Phong.
@@ -117,6 +121,12 @@ pub(crate) fn measure(
 /// The CSV header (one row per [`Row`]).
 pub(crate) const CSV_HEADER: &str = "family,case,param,triangles,method,interior_pixels,\
 interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
+code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gouraud,adaptive_phong,\
+ms_1_thread_median,ms_2_threads_median";
+
+/// The header before the median times were recorded (still read).
+const CSV_HEADER_WITHOUT_MEDIANS: &str = "family,case,param,triangles,method,interior_pixels,\
+interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
 code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gouraud,adaptive_phong";
 
 /// The header before the adaptive shares were recorded (still read).
@@ -131,10 +141,15 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
     for r in rows {
         let m = &r.metrics;
         let ms = |i: usize| r.ms.get(i).map_or(String::new(), |v| format!("{v:.3}"));
+        let median = |i: usize| {
+            r.ms_median
+                .get(i)
+                .map_or(String::new(), |v| format!("{v:.3}"))
+        };
         let share = |i: usize| r.shares.map_or(String::new(), |s| format!("{:.4}", s[i]));
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{:.6e},{:.4},{},{:.5},{:.4},{:.2},{:.6},{},{},{},{},{}",
+            "{},{},{},{},{},{},{:.6e},{:.4},{},{:.5},{:.4},{:.2},{:.6},{},{},{},{},{},{},{}",
             r.family,
             r.case,
             r.param,
@@ -153,6 +168,8 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
             share(0),
             share(1),
             share(2),
+            median(0),
+            median(1),
         );
     }
     out
@@ -162,7 +179,8 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
 pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let fields = match lines.next() {
-        Some(h) if h.trim() == CSV_HEADER => 18,
+        Some(h) if h.trim() == CSV_HEADER => 20,
+        Some(h) if h.trim() == CSV_HEADER_WITHOUT_MEDIANS => 18,
         Some(h) if h.trim() == CSV_HEADER_WITHOUT_SHARES => 15,
         _ => return Err("unexpected CSV header".to_owned()),
     };
@@ -187,7 +205,16 @@ pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
                 .filter(|&k| !f[k].trim().is_empty())
                 .map(num)
                 .collect::<Result<Vec<_>, _>>()?;
-            let shares = if fields == 18 && !f[15].trim().is_empty() {
+            let ms_median = if fields == 20 {
+                [18, 19]
+                    .into_iter()
+                    .filter(|&k| !f[k].trim().is_empty())
+                    .map(num)
+                    .collect::<Result<Vec<_>, _>>()?
+            } else {
+                Vec::new()
+            };
+            let shares = if fields >= 18 && !f[15].trim().is_empty() {
                 Some([num(15)?, num(16)?, num(17)?])
             } else {
                 None
@@ -209,6 +236,7 @@ pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
                     mean_flip: num(12)?,
                 },
                 ms,
+                ms_median,
                 shares,
             })
         })
@@ -349,7 +377,13 @@ fn triangles_cell(t: Option<f64>) -> String {
 /// `docs/accuracy-table.md`: triangles each method needs for 1 code
 /// interior RMSE (and mean FLIP 0.01) per family, the fitted slopes, and
 /// the N = 32 row.
-pub(crate) fn accuracy_table(rows: &[Row], methods: &[&str], how: &str, machine: &str) -> String {
+pub(crate) fn accuracy_table(
+    rows: &[Row],
+    methods: &[&str],
+    how: &str,
+    machine: &str,
+    timing: &str,
+) -> String {
     let mut out = String::from("# Speed against accuracy: the table\n\n");
     let _ = writeln!(
         out,
@@ -368,9 +402,12 @@ Full data: `docs/chart.csv`.\n"
     );
     let _ = writeln!(
         out,
-        "Times: median of the timed frames at 512², 1 sample per pixel, in local rayon pools of \
-1 and 2 threads, on {machine}. They are as noisy as that machine was busy; the errors are \
-deterministic.\n"
+        "Times: a point's time is the fastest of {timing}, 1 sample per pixel, in a local \
+rayon pool of 1 (or 2) threads, after one warm-up frame of each method; the methods of a case \
+are timed interleaved, one frame of each per round, each round starting one method later, so \
+that a burst of load from other work hits every method alike. `docs/chart.csv` has the median \
+of the same frames beside the fastest (`ms_*_median`): their gap is the point's spread. \
+Machine: {machine}. The errors are deterministic; the times are not.\n"
     );
     out.push_str("## Triangles needed\n\n| family | method | interior RMSE ≤ 1 code | mean FLIP ≤ 0.01 | slope of interior code RMSE | slope of interior linear RMSE | slope of mean FLIP |\n|---|---|---|---|---|---|---|\n");
     for family in ["lat-long", "icosphere"] {
@@ -459,14 +496,15 @@ fn adaptive_section(rows: &[Row]) -> String {
     let mut out = String::from(
         "\n## The adaptive method against Phong and Gouraud\n\n\
 Shares: of the triangles adaptive decided in the accuracy render (those with a visible sample), \
-the flat / Gouraud / Phong split. Error: interior code RMSE; ms: 1 thread, 512². \
+the flat / Gouraud / Phong split. Error: interior code RMSE; ms: 1 thread, 512², the fastest \
+of the point's frames. \
 \"Phong at equal error\": the fastest Phong point of the same family (a model: the same mesh) \
 whose error is at most adaptive's; \"Gouraud at equal time\": the most accurate Gouraud point \
 no slower than adaptive. A verdict is only as good as the times: see the load above.\n\n\
 | case | triangles | flat / Gouraud / Phong | adaptive error, ms | Phong error, ms | Gouraud error, ms | Phong at equal error | faster? | Gouraud at equal time | more accurate? |\n\
 |---|---|---|---|---|---|---|---|---|---|\n",
     );
-    let (mut faster, mut sharper, mut timed) = (0, 0, 0);
+    let (mut faster, mut clearly_faster, mut sharper, mut timed) = (0, 0, 0, 0);
     for r in rows.iter().filter(|r| r.method == "adaptive") {
         let error = r.metrics.interior_code_rmse;
         let point = |p: Option<&Row>| {
@@ -503,6 +541,9 @@ no slower than adaptive. A verdict is only as good as the times: see the load ab
                 let phong_cell = phong.map_or(("none".to_owned(), "–"), |p| {
                     let win = ms < p.ms[0];
                     faster += usize::from(win);
+                    // Beyond the spread: even adaptive's median frame wins.
+                    clearly_faster +=
+                        usize::from(r.ms_median.first().is_some_and(|&m| m < p.ms[0]));
                     (
                         format!("{} ({:.1} ms)", p.case, p.ms[0]),
                         if win { "yes" } else { "no" },
@@ -544,8 +585,9 @@ no slower than adaptive. A verdict is only as good as the times: see the load ab
     if timed > 0 {
         let _ = writeln!(
             out,
-            "\nAdaptive is faster than Phong at equal error on {faster} of {timed} points and more \
-accurate than Gouraud at equal time on {sharper} of {timed}."
+            "\nAdaptive is faster than Phong at equal error on {faster} of {timed} points (on \
+{clearly_faster} of them even its median frame beats Phong's fastest) and more accurate than \
+Gouraud at equal time on {sharper} of {timed}."
         );
     }
     out

@@ -115,7 +115,8 @@ impl Protocol {
 pub(crate) struct Timing {
     /// Width and height in pixels (1 sample per pixel).
     pub size: u32,
-    /// Timed frames per point (the median is reported), after one warm-up.
+    /// Timed frames per point (the fastest is the point's time, the median
+    /// is recorded beside it), after one warm-up frame.
     pub frames: usize,
     /// Thread counts, each a local rayon pool.
     pub threads: Vec<usize>,
@@ -147,7 +148,7 @@ impl Plan {
             models: true,
             timing: Some(Timing {
                 size: 512,
-                frames: 9,
+                frames: 15,
                 threads: vec![1, 2],
             }),
         }
@@ -388,41 +389,70 @@ pub(crate) fn render_options(protocol: Protocol) -> RenderOptions {
     }
 }
 
-/// Median frame time in milliseconds of `variant` on `scene`, per thread
-/// count of `timing` (one warm-up frame first, each in its own pool).
-pub(crate) fn time_frames(
+/// One timed point: the fastest and the median of its frames (ms).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FrameTime {
+    /// The fastest frame: the chart's time of the point.
+    pub min: f64,
+    /// The median frame: with `min`, the point's spread.
+    pub median: f64,
+}
+
+impl FrameTime {
+    /// The fastest and the median of `ms` (`None` when empty).
+    pub fn of(ms: &[f64]) -> Option<FrameTime> {
+        let mut sorted = ms.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        Some(FrameTime {
+            min: *sorted.first()?,
+            median: sorted[sorted.len() / 2],
+        })
+    }
+}
+
+/// The frame times of every variant on `scene` (outer: variants in
+/// order; inner: thread counts of `timing`), taken interleaved so that a
+/// burst of load on this shared machine hits every method alike: per thread
+/// count, in its own local rayon pool, one warm-up frame of each variant,
+/// then `timing.frames` rounds of one frame of each variant, each round
+/// starting one variant later than the one before.
+pub(crate) fn time_case(
     scene: &Scene,
-    variant: &Variant,
+    variants: &[Variant],
     timing: &Timing,
-) -> Result<Vec<f64>, String> {
+) -> Result<Vec<Vec<FrameTime>>, String> {
     let options = RenderOptions {
         width: timing.size,
         height: timing.size,
         ssaa: 1,
         ..RenderOptions::default()
     };
-    timing
-        .threads
-        .iter()
-        .map(|&threads| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| e.to_string())?;
-            Ok(pool.install(|| {
-                let _ = (variant.render)(scene, &options);
-                let mut ms: Vec<f64> = (0..timing.frames.max(1))
-                    .map(|_| {
-                        let start = Instant::now();
-                        let frame = (variant.render)(scene, &options);
-                        let elapsed = start.elapsed().as_secs_f64() * 1e3;
-                        std::hint::black_box(frame);
-                        elapsed
-                    })
-                    .collect();
-                ms.sort_by(f64::total_cmp);
-                ms[ms.len() / 2]
-            }))
-        })
-        .collect()
+    let mut times = vec![Vec::with_capacity(timing.threads.len()); variants.len()];
+    for &threads in &timing.threads {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| e.to_string())?;
+        let samples = pool.install(|| {
+            for variant in variants {
+                std::hint::black_box((variant.render)(scene, &options));
+            }
+            let mut samples = vec![Vec::with_capacity(timing.frames); variants.len()];
+            for round in 0..timing.frames.max(1) {
+                for k in 0..variants.len() {
+                    let index = (k + round) % variants.len();
+                    let start = Instant::now();
+                    let frame = (variants[index].render)(scene, &options);
+                    let elapsed = start.elapsed().as_secs_f64() * 1e3;
+                    std::hint::black_box(frame);
+                    samples[index].push(elapsed);
+                }
+            }
+            samples
+        });
+        for (per_variant, ms) in times.iter_mut().zip(&samples) {
+            per_variant.push(FrameTime::of(ms).ok_or("no frames timed")?);
+        }
+    }
+    Ok(times)
 }

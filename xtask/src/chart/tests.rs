@@ -151,10 +151,12 @@ fn csv_round_trips() {
             mean_flip: 0.057,
         },
         ms: vec![43.0, 22.5],
+        ms_median: vec![44.5, 23.0],
         shares: None,
     };
     let untimed = Row {
         ms: Vec::new(),
+        ms_median: Vec::new(),
         ..row.clone()
     };
     let adaptive = Row {
@@ -166,12 +168,22 @@ fn csv_round_trips() {
     let parsed = from_csv(&to_csv(&rows)).expect("parses");
     assert_eq!(parsed, rows);
     assert!(from_csv("not,the,header\n").is_err());
-    // The header without the shares (the older baseline) still reads.
-    let old: String = to_csv(std::slice::from_ref(&row))
-        .lines()
-        .map(|l| l.rsplitn(4, ',').last().unwrap_or(l).to_owned() + "\n")
-        .collect();
-    assert_eq!(from_csv(&old).expect("old header parses"), vec![row]);
+    // The older headers, without the medians (and without the shares),
+    // still read: the last 2 (5) fields of every line dropped.
+    let without_medians = Row {
+        ms_median: Vec::new(),
+        ..row.clone()
+    };
+    for dropped in [2, 5] {
+        let old: String = to_csv(std::slice::from_ref(&row))
+            .lines()
+            .map(|l| l.rsplitn(dropped + 1, ',').last().unwrap_or(l).to_owned() + "\n")
+            .collect();
+        assert_eq!(
+            from_csv(&old).expect("old header parses"),
+            vec![without_medians.clone()]
+        );
+    }
 }
 
 #[test]
@@ -201,4 +213,81 @@ fn the_pareto_front_keeps_only_undominated_points() {
         plot::pareto_front(&points),
         vec![(1.0, 10.0), (3.0, 5.0), (5.0, 1.0)]
     );
+}
+
+/// The largest channel difference between adaptive at `tolerance` and
+/// Phong over the pixels `case`'s mesh covers, at the chart's timing size
+/// (512², one sample per pixel, sRGB), and adaptive's shares.
+fn adaptive_off_phong(case: &super::sweep::Case, tolerance: f32) -> (u8, [u64; 3]) {
+    use lucerna_shading::{Method, RenderOptions, render};
+    let protocol = super::sweep::Protocol {
+        size: 512,
+        samples_per_axis: 1,
+    };
+    let scene = case.scene();
+    let options = RenderOptions {
+        tolerance_codes: tolerance,
+        ..super::sweep::render_options(protocol)
+    };
+    let phong = render(
+        &scene,
+        &RenderOptions {
+            method: Method::Phong,
+            ..options
+        },
+    );
+    let adaptive = render(
+        &scene,
+        &RenderOptions {
+            method: Method::Adaptive,
+            ..options
+        },
+    );
+    let covered = case.raster_coverage(protocol);
+    let worst = phong
+        .pixels
+        .iter()
+        .zip(&adaptive.pixels)
+        .zip(&covered)
+        .filter(|&(_, &c)| c)
+        .map(|((p, a), _)| (0..3).map(|c| p[c].abs_diff(a[c])).max().unwrap_or(0))
+        .max()
+        .unwrap_or(0);
+    (worst, adaptive.adaptive_counts.unwrap_or([0; 3]))
+}
+
+/// The guarantee on the chart's own scenes, coarse to the finest
+/// (where the vertex rule decides most triangles): at tolerance 1 every
+/// covered pixel is within 1 code of Phong.
+#[test]
+fn adaptive_stays_within_one_code_of_phong_across_the_sweep() {
+    use super::sweep::Case;
+    let root = workspace_root();
+    let cases = [
+        Case::lat_long(8),
+        Case::lat_long(32),
+        Case::lat_long(96),
+        Case::lat_long(192),
+        Case::icosphere(5),
+        Case::torus(),
+        Case::teapot(&root).expect("the teapot loads"),
+    ];
+    for case in &cases {
+        let (worst, shares) = adaptive_off_phong(case, 1.0);
+        assert!(
+            worst <= 1,
+            "{}: {worst} codes off Phong ({shares:?})",
+            case.name
+        );
+    }
+}
+
+/// The negative control: a tolerance large enough to make every triangle
+/// flat puts pixels of the same scenes more than a code off Phong.
+#[test]
+fn an_all_flat_adaptive_is_more_than_a_code_off_phong() {
+    let (worst, [flat, gouraud, phong]) =
+        adaptive_off_phong(&super::sweep::Case::lat_long(96), 1e30);
+    assert!(gouraud == 0 && phong == 0 && flat > 0);
+    assert!(worst > 1, "{worst}");
 }
