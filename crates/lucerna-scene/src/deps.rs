@@ -10,7 +10,8 @@ const MAX_DEPTH: u32 = 4;
 /// the material libraries and texture maps of an OBJ, the external buffers
 /// and images of a glTF. Best effort and infallible: unreadable or malformed
 /// files simply contribute no further references (loading reports those
-/// errors). Paths are as written, joined to the referring file's folder.
+/// errors). Paths are as written, joined to the referring file's folder; a
+/// glTF's URIs are percent-decoded first, as the loader reads them.
 #[must_use]
 pub fn referenced_files(path: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
@@ -83,9 +84,9 @@ fn collect(path: &Path, depth: u32, out: &mut Vec<PathBuf>) {
                         .flatten()
                     {
                         if let Some(uri) = item.get("uri").and_then(|u| u.as_str())
-                            && !uri.starts_with("data:")
+                            && let Some(file) = crate::gltf_loader::uri_file(folder, uri)
                         {
-                            children.push(folder.join(uri));
+                            children.push(file);
                         }
                     }
                 }

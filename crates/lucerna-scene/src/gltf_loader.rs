@@ -57,7 +57,7 @@
 
 use std::collections::HashMap;
 use std::f32::consts::{FRAC_PI_2, PI};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 use gltf::accessor::{DataType, Dimensions};
@@ -255,6 +255,13 @@ fn import_buffers(
 /// Whether `uri`, with its `%XX` escapes decoded, is UTF-8 (as the gltf
 /// crate's decoding of a relative URI requires).
 fn percent_decodes_to_utf8(uri: &str) -> bool {
+    std::str::from_utf8(&percent_decode(uri)).is_ok()
+}
+
+/// `uri` with its `%XX` escapes decoded, the way the gltf crate (through
+/// `urlencoding::decode_binary`) decodes a relative URI: a `%` not followed
+/// by two hex digits is kept as it is, `+` stays `+`.
+fn percent_decode(uri: &str) -> Vec<u8> {
     let bytes = uri.as_bytes();
     let mut decoded = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -271,7 +278,25 @@ fn percent_decodes_to_utf8(uri: &str) -> bool {
             }
         }
     }
-    std::str::from_utf8(&decoded).is_ok()
+    decoded
+}
+
+/// The file the gltf crate reads for a buffer or image `uri` of a glTF in
+/// `folder`, resolved exactly as it resolves it: a relative URI
+/// percent-decoded and joined to `folder` (so `my%20file.bin` is
+/// `folder/my file.bin` and `%2Fdev%2Fzero` is `/dev/zero`), a `file:` or
+/// `file://` URI taken as a path as written. `None` for a `data:` URI, any
+/// other scheme, and a relative URI that does not decode to UTF-8 (the
+/// loader reports those).
+pub(crate) fn uri_file(folder: &Path, uri: &str) -> Option<PathBuf> {
+    if uri.contains(':') {
+        let path = uri
+            .strip_prefix("file://")
+            .or_else(|| uri.strip_prefix("file:"))?;
+        return Some(PathBuf::from(path));
+    }
+    let decoded = String::from_utf8(percent_decode(uri)).ok()?;
+    Some(folder.join(decoded))
 }
 
 /// A primitive's mesh and the index of its material.
@@ -828,13 +853,14 @@ pub(crate) fn validate_raw(file: &Path, root: &Value) -> Result<(), SceneError> 
             lights.len()
         }
     };
-    // External buffers must be regular files (not devices or folders).
+    // External buffers must be regular files (not devices, pipes or
+    // folders), found where the gltf crate will look: after percent-decoding.
     if let Some(Value::Array(buffers)) = root.get("buffers") {
         let folder = file.parent().unwrap_or(Path::new("."));
         for (i, buffer) in buffers.iter().enumerate() {
             if let Some(uri) = buffer.get("uri").and_then(Value::as_str)
-                && !uri.starts_with("data:")
-                && let Ok(meta) = std::fs::metadata(folder.join(uri))
+                && let Some(path) = uri_file(folder, uri)
+                && let Ok(meta) = std::fs::metadata(path)
                 && !meta.is_file()
             {
                 return fail(format!("buffer {i}: '{uri}' is not a regular file"));

@@ -95,6 +95,10 @@ const ERRORS: &[(&str, &str)] = &[
         "bad-magic.glb",
         ": not a GLB file (bad magic \"glTX\", expected \"glTF\")",
     ),
+    (
+        "device-buffer.gltf",
+        ": buffer 0: '%2Fdev%2Fzero' is not a regular file",
+    ),
     ("empty.obj", ": the OBJ file has no faces"),
     ("not-utf8.toml", ": not UTF-8 text (byte 21)"),
 ];

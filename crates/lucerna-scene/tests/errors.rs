@@ -351,16 +351,7 @@ fn base64(bytes: &[u8]) -> String {
 /// A one-triangle glTF with embedded buffer: three positions, then three
 /// u16 indices. `extra` is spliced into the top-level object.
 fn gltf(positions: [[f32; 3]; 3], indices: [u16; 3], extra: &str, node_extra: &str) -> String {
-    let mut bytes = Vec::new();
-    for p in positions {
-        for c in p {
-            bytes.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-    for i in indices {
-        bytes.extend_from_slice(&i.to_le_bytes());
-    }
-    bytes.extend_from_slice(&[0, 0]);
+    let bytes = gltf_buffer(positions, indices);
     format!(
         r#"{{
   "asset": {{"version": "2.0"}},
@@ -381,6 +372,29 @@ fn gltf(positions: [[f32; 3]; 3], indices: [u16; 3], extra: &str, node_extra: &s
         len = bytes.len(),
         data = base64(&bytes)
     )
+}
+
+/// The buffer of [`gltf`]: three positions, three u16 indices, padding.
+fn gltf_buffer(positions: [[f32; 3]; 3], indices: [u16; 3]) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    for p in positions {
+        for c in p {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for i in indices {
+        bytes.extend_from_slice(&i.to_le_bytes());
+    }
+    bytes.extend_from_slice(&[0, 0]);
+    bytes
+}
+
+/// The good glTF with its buffer's URI replaced by `uri`.
+fn gltf_with_buffer_uri(uri: &str) -> String {
+    let text = gltf(GOOD, [0, 1, 2], "", "");
+    let start = text.find("\"uri\": \"").unwrap() + 8;
+    let end = start + text[start..].find('"').unwrap();
+    format!("{}{uri}{}", &text[..start], &text[end..])
 }
 
 const GOOD: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
@@ -543,6 +557,64 @@ fn gltf_buffer_uri_that_does_not_percent_decode() {
     let result = std::panic::catch_unwind(|| gltf_error("percent", &text));
     let (e, path) = result.expect("no panic");
     assert!(e.starts_with(&format!("{path}: buffer 0: ")), "{e}");
+}
+
+#[test]
+fn gltf_buffer_uris_are_percent_decoded_before_they_are_checked() {
+    // The gltf crate reads `folder/percent-decoded(uri)`; the regular-file
+    // check must look at the same path, or a `%2F` smuggles a device or a
+    // folder past it.
+    let dir = Scratch::new("decoded");
+    let buffer = gltf_buffer(GOOD, [0, 1, 2]);
+    // Positive: `my%20file.bin` is the file `my file.bin`; it loads, and the
+    // CLI's overwrite guard knows the decoded name.
+    dir.write("my file.bin", &buffer);
+    let path = dir.write("space.gltf", gltf_with_buffer_uri("my%20file.bin"));
+    assert_eq!(load(&path).unwrap().stats.triangles, 1);
+    let referenced = lucerna_scene::referenced_files(&path);
+    assert!(
+        referenced.contains(&dir.0.join("my file.bin")),
+        "{referenced:?}"
+    );
+    assert!(!referenced.contains(&dir.0.join("my%20file.bin")));
+    // A folder behind an escape: `my%20dir` is the folder `my dir`.
+    std::fs::create_dir_all(dir.0.join("my dir")).unwrap();
+    let path = dir.write("folder.gltf", gltf_with_buffer_uri("my%20dir"));
+    assert_eq!(
+        load_error(&path),
+        format!(
+            "{}: buffer 0: 'my%20dir' is not a regular file",
+            path.display()
+        )
+    );
+    // An absolute device path spelled with escapes: `%2Fdev%2Fzero` is
+    // `/dev/zero`, which the gltf crate would read until memory runs out.
+    // Without decoding the check would look for `folder/%2Fdev%2Fzero`,
+    // which does not exist, and let it through (the negative control).
+    assert!(!dir.0.join("%2Fdev%2Fzero").exists());
+    if Path::new("/dev/zero").exists() {
+        let path = dir.write("device.gltf", gltf_with_buffer_uri("%2Fdev%2Fzero"));
+        assert_eq!(
+            load_error(&path),
+            format!(
+                "{}: buffer 0: '%2Fdev%2Fzero' is not a regular file",
+                path.display()
+            )
+        );
+        // The same device through a file: URI.
+        let path = dir.write("scheme.gltf", gltf_with_buffer_uri("file:///dev/zero"));
+        assert_eq!(
+            load_error(&path),
+            format!(
+                "{}: buffer 0: 'file:///dev/zero' is not a regular file",
+                path.display()
+            )
+        );
+    }
+    // A `%` that starts no escape stays a `%`, as in the gltf crate.
+    dir.write("100%.bin", &buffer);
+    let path = dir.write("percent.gltf", gltf_with_buffer_uri("100%.bin"));
+    assert_eq!(load(&path).unwrap().stats.triangles, 1);
 }
 
 #[test]

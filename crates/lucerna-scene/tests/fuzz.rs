@@ -24,7 +24,17 @@ fn config(seed: u64, cases: u32) -> Config {
     }
 }
 
-fn scratch() -> PathBuf {
+/// A fresh scratch folder, removed on drop (also when a case panics, so a
+/// failing run leaves nothing in the temp dir).
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn scratch() -> Scratch {
     static NEXT: AtomicUsize = AtomicUsize::new(0);
     let dir = std::env::temp_dir().join(format!(
         "lucerna-scene-fuzz-{}-{}",
@@ -32,13 +42,14 @@ fn scratch() -> PathBuf {
         NEXT.fetch_add(1, Ordering::Relaxed)
     ));
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    Scratch(dir)
 }
 
 /// Writes `files` into a fresh folder, loads and inspects `main`, removes
 /// the folder. Returns whether the load succeeded.
 fn load_files(files: &[(&str, &[u8])], main: &str) -> bool {
-    let dir = scratch();
+    let scratch = scratch();
+    let dir = &scratch.0;
     for (name, bytes) in files {
         std::fs::write(dir.join(name), bytes).unwrap();
     }
@@ -54,7 +65,6 @@ fn load_files(files: &[(&str, &[u8])], main: &str) -> bool {
             );
         }
     }
-    std::fs::remove_dir_all(&dir).unwrap();
     loaded.is_ok()
 }
 

@@ -1218,3 +1218,535 @@ fn huge_triangles_are_drawn_whole_but_lit_only_per_pixel() {
     // Negative control: on the fine floor flat and Gouraud light it too.
     assert!(fine[0].0 >= 80 && fine[1].0 >= 80, "{rows:?}");
 }
+
+// ------------------------------------------------------------- item 6
+
+/// The seed of `xtask normals` (its jittered meshes are these meshes).
+const NORMALS_SEED: u64 = 0x6c75_6365_726e_6131;
+
+/// Mean and max angular error (degrees, f64) of `normals` against the exact
+/// normals at the interior vertices, and the vertex of the max.
+fn normal_error(sample: &shapes::SampledSurface, normals: &[Vec3]) -> (f64, f64, usize) {
+    let (mut sum, mut max, mut worst, mut count) = (0.0f64, 0.0f64, 0usize, 0usize);
+    for (v, (n, exact)) in normals.iter().zip(&sample.exact_normals).enumerate() {
+        if !sample.interior[v] {
+            continue;
+        }
+        let cos = n.as_dvec3().normalize_or_zero().dot(exact.as_dvec3());
+        let degrees = cos.clamp(-1.0, 1.0).acos().to_degrees();
+        sum += degrees;
+        count += 1;
+        if degrees > max {
+            (max, worst) = (degrees, v);
+        }
+    }
+    (sum / count.max(1) as f64, max, worst)
+}
+
+/// The largest corner angle of every triangle (degrees): a sliver has one
+/// near 180° (a needle has two near 0°).
+fn largest_corner_angles(mesh: &lucerna_mesh::Mesh) -> Vec<f64> {
+    let p = mesh.positions();
+    mesh.indices()
+        .iter()
+        .map(|t| {
+            let corner = |a: usize, b: usize, c: usize| {
+                let (a, b, c) = (
+                    p[t[a] as usize].as_dvec3(),
+                    p[t[b] as usize].as_dvec3(),
+                    p[t[c] as usize].as_dvec3(),
+                );
+                (b - a).angle_between(c - a).to_degrees()
+            };
+            corner(0, 1, 2).max(corner(1, 2, 0)).max(corner(2, 0, 1))
+        })
+        .collect()
+}
+
+/// The jittered surface of `xtask normals` lit by a point light beside the
+/// eye, seen along the exact normal at `focus` (so the vertex where the
+/// failing weightings are worst is in view, lit and in the highlight).
+fn sliver_scene(sample: &shapes::SampledSurface, normals: Vec<Vec3>, focus: usize) -> Scene {
+    let target = sample.mesh.positions()[focus];
+    let axis = sample.exact_normals[focus];
+    let side = axis.any_orthonormal_vector();
+    let eye = target + axis * 2.2;
+    let light = point_light(
+        eye + side * 0.9 + axis.cross(side) * 0.5,
+        Attenuation::NONE,
+        Vec3::splat(0.15),
+        Vec3::ONE,
+        Vec3::ONE,
+    );
+    let material = Material::new(
+        Vec3::new(0.08, 0.08, 0.1),
+        Vec3::new(0.25, 0.45, 0.7),
+        Vec3::splat(0.6),
+        40.0,
+        Vec3::ZERO,
+    )
+    .unwrap();
+    let mesh = sample.mesh.clone().with_normals(normals).unwrap();
+    let mut s = scene(mesh, material, vec![light], eye);
+    if let Some(c) = s.camera.as_mut() {
+        c.target = target;
+        c.up = side;
+        c.fov_y_degrees = 38.0;
+        c.near = 0.1;
+        c.far = 10.0;
+    }
+    s
+}
+
+/// Item 6: slivers. The jittered sphere and torus of `xtask normals`
+/// (accuracy.md §1's failing case: ±0.35-cell jitter makes slivers), N = 16,
+/// with the vertex normals of every weighting: their angular error against
+/// the analytic normal, and what it does to a Phong image against the same
+/// mesh with the exact normals (160 × 160, sRGB codes, every covered pixel).
+/// With `LUCERNA_DOCS_PICTURES=<dir>` writes `compare-slivers.png`: per
+/// surface a row uniform | area | angle | max | exact normals and a row of
+/// |difference to exact| × 4.
+#[test]
+fn sliver_normals_weightings_picture() {
+    use lucerna_mesh::Weighting;
+    let (w, h) = (160u32, 160u32);
+    let options = RenderOptions {
+        width: w,
+        height: h,
+        method: Method::Phong,
+        background: Vec3::new(0.02, 0.02, 0.03),
+        ..RenderOptions::default()
+    };
+    let surfaces = [
+        ("sphere", shapes::Surface::Sphere),
+        (
+            "torus",
+            shapes::Surface::Torus {
+                major_radius: 1.0,
+                minor_radius: 0.4,
+            },
+        ),
+    ];
+    let mut rows = Vec::new();
+    // (surface, weighting) → (mean°, max°, image max codes, pixels ≥ 8 codes).
+    let mut measured = Vec::new();
+    for (name, surface) in surfaces {
+        let sample = shapes::grid(surface, 16, 0.35, NORMALS_SEED);
+        let corners = largest_corner_angles(&sample.mesh);
+        let slivers = corners.iter().filter(|&&a| a >= 150.0).count();
+        let widest = corners.iter().copied().fold(0.0, f64::max);
+        println!(
+            "item 6, jittered {name} N=16: {} triangles, {slivers} with a corner >= 150°, widest corner {widest:.1}°",
+            sample.mesh.triangle_count()
+        );
+        // Look where angle weighting is worst.
+        let angle_normals = sample.mesh.vertex_normals(Weighting::Angle);
+        let focus = normal_error(&sample, &angle_normals).2;
+        let exact = render(
+            &sliver_scene(&sample, sample.exact_normals.clone(), focus),
+            &options,
+        );
+        let covered: Vec<bool> = exact.pixels.iter().map(|p| p != &exact.pixels[0]).collect();
+        let mut renders = Vec::new();
+        let mut differences = Vec::new();
+        for weighting in Weighting::ALL {
+            let normals = sample.mesh.vertex_normals(weighting);
+            let (mean, max, _) = normal_error(&sample, &normals);
+            let frame = render(&sliver_scene(&sample, normals, focus), &options);
+            let codes =
+                |a: &[u8; 4], b: &[u8; 4]| (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap();
+            let (mut image_max, mut over) = (0u8, 0usize);
+            for ((a, b), &inside) in frame.pixels.iter().zip(&exact.pixels).zip(&covered) {
+                if inside {
+                    let d = codes(a, b);
+                    image_max = image_max.max(d);
+                    over += usize::from(d >= 8);
+                }
+            }
+            println!(
+                "item 6, jittered {name} N=16, {:>7}: normal error mean {mean:.3}° max {max:.2}°; \
+                 Phong image vs exact normals: max {image_max} codes, {over} of {} px >= 8 codes",
+                weighting.name(),
+                covered.iter().filter(|&&c| c).count()
+            );
+            measured.push((name, weighting, mean, max, image_max, over));
+            differences.push(difference_x4(&frame.pixels, &exact.pixels));
+            renders.push(frame.pixels);
+        }
+        renders.push(exact.pixels.clone());
+        differences.push(difference_x4(&exact.pixels, &exact.pixels));
+        rows.push(renders);
+        rows.push(differences);
+    }
+    let get = |name: &str, weighting: Weighting| {
+        *measured
+            .iter()
+            .find(|m| m.0 == name && m.1 == weighting)
+            .unwrap()
+    };
+    // The default is bounded on the slivers: exact on the sphere (f32
+    // positions), within a few degrees on the torus, and its image within a
+    // few codes of the exact normals' everywhere.
+    let (_, _, sphere_mean, sphere_max, sphere_image, _) = get("sphere", Weighting::Max);
+    assert!(
+        sphere_mean < 0.02 && sphere_max < 0.1,
+        "{sphere_mean} {sphere_max}"
+    );
+    assert!(sphere_image <= 1, "{sphere_image}");
+    // Off the sphere (the torus) no weighting is exact at N = 16; the
+    // default is the best of the four on the mean, the max and the image,
+    // and stays within 10° (the 3° bound of `xtask normals` is for N ≥ 64).
+    let torus_default = get("torus", Weighting::Max);
+    assert!(torus_default.3 < 10.0, "{torus_default:?}");
+    for weighting in [Weighting::Uniform, Weighting::Area, Weighting::Angle] {
+        let other = get("torus", weighting);
+        assert!(
+            torus_default.2 < other.2 && torus_default.3 < other.3 && torus_default.5 < other.5,
+            "{torus_default:?} vs {other:?}"
+        );
+    }
+    // The negative control: the bound fails for angle weighting, whose
+    // sliver apex corners (near 180°) dominate the fans they belong to, and
+    // its image is visibly wrong there; uniform and area weighting fail it
+    // too.
+    for name in ["sphere", "torus"] {
+        let (_, _, _, angle_max, angle_image, _) = get(name, Weighting::Angle);
+        assert!(angle_max > 30.0, "{name}: angle {angle_max}");
+        assert!(angle_image >= 40, "{name}: {angle_image}");
+        for weighting in [Weighting::Uniform, Weighting::Area] {
+            let max = get(name, weighting).3;
+            assert!(max > 3.0, "{name} {weighting:?}: {max}");
+        }
+    }
+    write_sheet("compare-slivers.png", w, h, &rows);
+}
+
+// ------------------------------------------------------------- item 9
+
+/// A depth configuration of item 9: the near plane, and the far plane or
+/// reversed-Z.
+#[derive(Clone, Copy, Debug)]
+struct DepthSetup {
+    label: &'static str,
+    near: f32,
+    /// `None`: reversed-Z with the far plane at infinity.
+    far: Option<f32>,
+}
+
+const DEPTH_SETUPS: [DepthSetup; 4] = [
+    DepthSetup {
+        label: "near 0.01, far 1000",
+        near: 0.01,
+        far: Some(1000.0),
+    },
+    DepthSetup {
+        label: "near 0.1, far 1000",
+        near: 0.1,
+        far: Some(1000.0),
+    },
+    DepthSetup {
+        label: "near 1, far 1000",
+        near: 1.0,
+        far: Some(1000.0),
+    },
+    DepthSetup {
+        label: "reversed-Z, near 0.01, far inf",
+        near: 0.01,
+        far: None,
+    },
+];
+
+impl DepthSetup {
+    /// `clip_from_world` for the camera at `eye` looking at (0, 0, −6) and
+    /// the rasterizer settings that go with it.
+    fn clip_from_world(self, eye: Vec3, aspect: f32) -> (Mat4, lucerna_raster::RasterConfig) {
+        let camera = Camera {
+            eye,
+            target: Vec3::new(0.0, 0.0, -6.0),
+            up: Vec3::Y,
+            fov_y_degrees: 50.0,
+            near: self.near,
+            far: self.far.unwrap_or(1000.0),
+        };
+        let mut clip_from_view = camera.clip_from_view(aspect);
+        let config = match self.far {
+            Some(_) => lucerna_raster::RasterConfig::default(),
+            None => {
+                // Reversed-Z, far plane at infinity: z_clip = near, w = −z,
+                // depth near / −z in (0, 1] (glam's
+                // `perspective_infinite_reverse_rh`), compared with `>`.
+                clip_from_view.z_axis = glam::Vec4::new(0.0, 0.0, 0.0, -1.0);
+                clip_from_view.w_axis = glam::Vec4::new(0.0, 0.0, self.near, 0.0);
+                lucerna_raster::RasterConfig {
+                    clip_depth: lucerna_raster::ClipDepth::ZeroToOne,
+                    depth_test: lucerna_raster::DepthTest::Greater,
+                    clear_depth: 0.0,
+                    ..lucerna_raster::RasterConfig::default()
+                }
+            }
+        };
+        (clip_from_view * camera.view_from_world(), config)
+    }
+}
+
+/// Points and triangles of one floor.
+type Floor = (Vec<Vec3>, Vec<[u32; 3]>);
+
+/// A floor y = `lift` (x in ±40, z from 0.5 to −400, 8 × 32 cells; each
+/// cell split along one diagonal, or the other with `other_diagonal`), every
+/// point then moved towards `eye` by `towards_eye` of its distance (so it
+/// projects to the same pixels).
+fn fight_floor(eye: Vec3, lift: f32, towards_eye: f32, other_diagonal: bool) -> Floor {
+    let (nx, nz) = (8u32, 32u32);
+    let mut points = Vec::new();
+    for j in 0..=nz {
+        for i in 0..=nx {
+            let x = -40.0 + 80.0 * i as f32 / nx as f32;
+            let z = 0.5 - 400.5 * j as f32 / nz as f32;
+            let p = Vec3::new(x, lift, z);
+            points.push(eye + (p - eye) * (1.0 - towards_eye));
+        }
+    }
+    let index = |i: u32, j: u32| j * (nx + 1) + i;
+    let mut triangles = Vec::new();
+    for j in 0..nz {
+        for i in 0..nx {
+            let (a, b) = (index(i, j), index(i + 1, j));
+            let (c, d) = (index(i + 1, j + 1), index(i, j + 1));
+            if other_diagonal {
+                triangles.extend([[a, b, d], [b, c, d]]);
+            } else {
+                triangles.extend([[a, b, c], [a, c, d]]);
+            }
+        }
+    }
+    (points, triangles)
+}
+
+/// Which of `floors` shows at each pixel (0: none, k + 1: `floors[k]`),
+/// drawn in one call in the given order with `setup`.
+fn visible_floor(setup: DepthSetup, floors: [&Floor; 2], eye: Vec3, (w, h): (u32, u32)) -> Vec<u8> {
+    let (clip_from_world, config) = setup.clip_from_world(eye, w as f32 / h as f32);
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    let mut ends = Vec::new();
+    for (points, floor_triangles) in floors {
+        let offset = positions.len() as u32;
+        positions.extend(points.iter().map(|p| clip_from_world * p.extend(1.0)));
+        triangles.extend(floor_triangles.iter().map(|t| t.map(|i| i + offset)));
+        ends.push(triangles.len() as u32);
+    }
+    let vis = lucerna_raster::Rasterizer::new(config).visibility(&positions, &triangles, w, h);
+    vis.as_slice()
+        .iter()
+        .map(|v| v.map_or(0, |v| if v.triangle < ends[0] { 1 } else { 2 }))
+        .collect()
+}
+
+/// One item 9 case: `hidden` must not show where `shown` covers the same
+/// pixels. Returns (pixels both cover, pixels where `hidden` shows when it
+/// is drawn first, when it is drawn second, pixels whose result depends on
+/// the order: they flicker when the order changes) and the picture panel,
+/// `hidden` drawn first if `hidden_first`, else second.
+fn depth_case(
+    setup: DepthSetup,
+    hidden: &Floor,
+    shown: &Floor,
+    eye: Vec3,
+    size: (u32, u32),
+    hidden_first: bool,
+) -> ([usize; 4], Vec<[u8; 4]>) {
+    let empty: Floor = (Vec::new(), Vec::new());
+    let alone_hidden = visible_floor(setup, [hidden, &empty], eye, size);
+    let alone_shown = visible_floor(setup, [shown, &empty], eye, size);
+    // As "which one shows": 1 hidden, 2 shown.
+    let first = visible_floor(setup, [hidden, shown], eye, size);
+    let second: Vec<u8> = visible_floor(setup, [shown, hidden], eye, size)
+        .into_iter()
+        .map(|f| [0, 2, 1][usize::from(f)])
+        .collect();
+    let mut counts = [0usize; 4];
+    for k in 0..first.len() {
+        if alone_hidden[k] != 0 && alone_shown[k] != 0 {
+            counts[0] += 1;
+            counts[1] += usize::from(first[k] == 1);
+            counts[2] += usize::from(second[k] == 1);
+            counts[3] += usize::from(first[k] != second[k]);
+        }
+    }
+    let (w, _) = size;
+    let panel = if hidden_first { first } else { second }
+        .into_iter()
+        .enumerate()
+        .map(|(k, f)| match f {
+            // A dark line between the panels of a sheet.
+            _ if k as u32 % w == w - 1 => [0, 0, 0, 255],
+            0 => [16, 20, 36, 255],
+            1 => [220, 40, 30, 255],
+            _ => [200, 200, 190, 255],
+        })
+        .collect();
+    (counts, panel)
+}
+
+/// The relative error of the distance a pixel's stored depth stands for,
+/// |Z(depth) − Z| / Z, against the exact view distance Z of the floor
+/// y = 0 through each pixel centre (f64 ray cast), over the floor's
+/// pixels: (median, 99th percentile, pixels over 1e-4, pixels over 1e-5).
+/// A second surface nearer by less than this fraction of its distance
+/// cannot be told apart from the floor at that pixel.
+fn depth_resolution(
+    setup: DepthSetup,
+    floor: &Floor,
+    eye: Vec3,
+    (w, h): (u32, u32),
+) -> (f64, f64, usize, usize) {
+    let (clip_from_world, config) = setup.clip_from_world(eye, w as f32 / h as f32);
+    let positions: Vec<glam::Vec4> = floor
+        .0
+        .iter()
+        .map(|p| clip_from_world * p.extend(1.0))
+        .collect();
+    let vis = lucerna_raster::Rasterizer::new(config).visibility(&positions, &floor.1, w, h);
+    let world_from_clip = clip_from_world.as_dmat4().inverse();
+    let (near, far) = (f64::from(setup.near), setup.far.map(f64::from));
+    let mut errors = Vec::new();
+    for (k, v) in vis.as_slice().iter().enumerate() {
+        let Some(v) = v else { continue };
+        let (x, y) = (f64::from(k as u32 % w) + 0.5, f64::from(k as u32 / w) + 0.5);
+        let ndc = glam::DVec4::new(
+            2.0 * x / f64::from(w) - 1.0,
+            1.0 - 2.0 * y / f64::from(h),
+            0.5,
+            1.0,
+        );
+        let p = world_from_clip * ndc;
+        let direction = p.truncate() / p.w - eye.as_dvec3();
+        let hit = eye.as_dvec3() + direction * (-f64::from(eye.y) / direction.y);
+        // The view distance along the camera axis (w of the hit).
+        let exact = (clip_from_world.as_dmat4() * hit.extend(1.0)).w;
+        let depth = f64::from(v.depth);
+        let stored = match far {
+            // Window depth d = (ndc + 1) / 2 of OpenGL's projection.
+            Some(far) => 2.0 * far * near / ((far + near) - (2.0 * depth - 1.0) * (far - near)),
+            None => near / depth,
+        };
+        errors.push((stored - exact).abs() / exact);
+    }
+    errors.sort_by(f64::total_cmp);
+    let quantile = |q: f64| errors[((errors.len() - 1) as f64 * q) as usize];
+    let over = |t: f64| errors.iter().filter(|&&e| e > t).count();
+    (quantile(0.5), quantile(0.99), over(1e-4), over(1e-5))
+}
+
+/// Item 9: z-fighting, through the rasterizer directly (the shading options
+/// do not expose reversed-Z). A floor 400 units deep seen from 1.5 units
+/// above it (256 × 160, 50° fov) and a second surface that should hide it,
+/// with four depth setups (standard OpenGL depth with near 0.01, 0.1 and 1
+/// and far 1000, and reversed-Z f32 with an infinite far plane). Red marks
+/// the surface that should be hidden where it shows. Rows: (1) the same
+/// floor drawn again, coplanar, each cell split along the other diagonal
+/// (the Cornell box's duplicated faces, retriangulated), drawn second;
+/// (2) a copy lifted by 1e-4 units (a decal), the floor drawn first;
+/// (3) a copy moved towards the eye by 1e-5 of its distance (same pixels,
+/// depth only), the floor drawn first. With `LUCERNA_DOCS_PICTURES=<dir>`
+/// writes `compare-z-fighting.png`.
+#[test]
+fn z_fighting_picture() {
+    let size = (256u32, 160u32);
+    let eye = Vec3::new(0.0, 1.5, 0.0);
+    let floor = fight_floor(eye, 0.0, 0.0, false);
+    let cases = [
+        (
+            "coplanar, other diagonal",
+            fight_floor(eye, 0.0, 0.0, true),
+            false,
+        ),
+        ("lifted 1e-4", fight_floor(eye, 1e-4, 0.0, false), true),
+        ("1e-5 nearer", fight_floor(eye, 0.0, 1e-5, false), true),
+    ];
+    let mut rows = Vec::new();
+    let mut measured = Vec::new();
+    for (what, other, separated) in &cases {
+        let mut row = Vec::new();
+        for setup in DEPTH_SETUPS {
+            // Separated: the floor is hidden and drawn first (the worse
+            // order). Coplanar: the copy is the one that must stay hidden
+            // under `Less`, drawn second.
+            let (hidden, shown) = if *separated {
+                (&floor, other)
+            } else {
+                (other, &floor)
+            };
+            let (counts, panel) = depth_case(setup, hidden, shown, eye, size, *separated);
+            println!(
+                "item 9, {what}, {}: of {} px the hidden surface shows on {} (drawn first) / {} (drawn second); {} px depend on the order",
+                setup.label, counts[0], counts[1], counts[2], counts[3]
+            );
+            measured.push(counts);
+            row.push(panel);
+        }
+        rows.push(row);
+    }
+    let mut resolution = Vec::new();
+    for setup in DEPTH_SETUPS {
+        let (median, p99, over4, over5) = depth_resolution(setup, &floor, eye, size);
+        resolution.push((median, p99));
+        println!(
+            "item 9, depth resolution of the floor, {}: relative distance error median {median:.2e}, 99th pct {p99:.2e}; px over 1e-4: {over4}, over 1e-5: {over5}",
+            setup.label
+        );
+    }
+    // (pixels, drawn first, drawn second, order-dependent) per case × setup.
+    let at = |case: usize, setup: usize| measured[case * DEPTH_SETUPS.len() + setup];
+    let wrong = |case: usize, setup: usize| {
+        let c = at(case, setup);
+        if cases[case].2 { c[1] } else { c[2] }
+    };
+    for case in 0..cases.len() {
+        assert!(at(case, 0)[0] > 20_000, "{:?}", at(case, 0));
+    }
+    // Coplanar duplicates with another triangulation: at near 0.1 and 1 the
+    // two interpolations round to the same f32 depth at every pixel, an
+    // exact tie that the first-drawn copy wins (clean, order-dependent by
+    // definition); at near 0.01 they differ by rounding and the duplicate
+    // speckles through, and reversed-Z, whose finer depths resolve the
+    // rounding differences, speckles more.
+    assert_eq!((wrong(0, 1), wrong(0, 2)), (0, 0), "{measured:?}");
+    assert!(
+        wrong(0, 0) > 1000 && wrong(0, 3) > wrong(0, 0),
+        "{measured:?}"
+    );
+    // The decal 1e-4 above the floor: every setup loses it somewhere (near
+    // the horizon), standard depth at near 0.01 on by far the most pixels.
+    assert!((0..4).all(|setup| wrong(1, setup) > 0), "{measured:?}");
+    assert!(
+        (1..4).all(|setup| 2 * wrong(1, setup) < wrong(1, 0)),
+        "{measured:?}"
+    );
+    // 1e-5 nearer, the same pixels: near 0.01 loses most of the floor, near 1
+    // nothing. Reversed-Z loses much of it too: the two copies' vertices
+    // round to different 16.8 positions, and at a grazing angle a 1/512-px
+    // shift moves the depth plane by more than 1e-5 of the distance.
+    assert!(wrong(2, 0) > at(2, 0)[0] / 2, "{:?}", at(2, 0));
+    assert!(wrong(2, 1) < wrong(2, 0) / 5, "{measured:?}");
+    assert_eq!(wrong(2, 2), 0, "{measured:?}");
+    assert!(wrong(2, 3) > 1000, "{measured:?}");
+    // The flicker of separated surfaces: where the result depends on the
+    // draw order, standard depth at near 0.01 flickers on the most pixels.
+    for case in 1..cases.len() {
+        assert!(
+            (1..4).all(|setup| at(case, setup)[3] <= at(case, 0)[3]),
+            "{measured:?}"
+        );
+    }
+    // Depth resolution: reversed-Z has the smallest median error, near 0.01
+    // the largest; every setup's 99th percentile is over 1e-4 (the grazing
+    // pixels near the horizon).
+    assert!(
+        resolution[3].0 < resolution[2].0 && resolution[2].0 < resolution[0].0,
+        "{resolution:?}"
+    );
+    assert!(resolution.iter().all(|r| r.1 > 1e-4), "{resolution:?}");
+    write_sheet("compare-z-fighting.png", size.0, size.1, &rows);
+}

@@ -80,6 +80,7 @@ const FAILING: &[&str] = &[
     "unknown-method.toml",
     "missing-model.toml",
     "missing-buffer.gltf",
+    "device-buffer.gltf",
     "bad-magic.glb",
     "empty.obj",
     "not-utf8.toml",
