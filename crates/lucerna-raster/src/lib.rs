@@ -136,7 +136,8 @@ pub use rasterizer::Rasterizer;
 pub use setup::{GUARD_BAND_PX, MAX_TARGET_SIZE};
 pub use types::{
     ClipDepth, ClipVertex, CullMode, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader,
-    FrontFace, Interpolation, ProvokingVertex, ROW_LANES, RasterConfig, Resolve, Visible,
+    FrontFace, Interpolation, ProvokingVertex, ROW_LANES, RasterConfig, Resolve, RowWeights,
+    Visible,
 };
 pub use varying::Varying;
 

@@ -266,35 +266,46 @@ impl RowSamples {
         [0, 1, 2].map(|i| self.edges0[i] + self.lane_step[i] * k as i64)
     }
 
-    /// The edge values of every lane as `f32`, `[edge][lane]`: exactly
-    /// `E as f32` at every lane in `mask` (other lanes: unspecified).
-    /// `small` ([`Edges::small`]): covered lanes' values fit an `i32`, so
-    /// the lanes are stepped in wrapping `i32` (exact where it matters) and
-    /// converted four at a time; otherwise one `i64` at a time.
+    /// The edge values of every lane as `f32`, `[edge][half]` with lanes
+    /// `4·half .. 4·half + 4` in one [`Vec4`]: exactly `E as f32` at every
+    /// lane in `mask` (other lanes: unspecified). `small`
+    /// ([`Edges::small`]): covered lanes' values fit an `i32`, so the lanes
+    /// are stepped in wrapping `i32` (exact where it matters) and converted
+    /// four at a time; otherwise one `i64` at a time.
     #[inline(always)]
-    pub fn edge_lanes_f32(&self, small: bool) -> [[f32; 8]; 3] {
-        let mut out = [[0.0f32; 8]; 3];
-        if small {
-            for i in 0..3 {
+    pub fn edge_lanes_f32(&self, small: bool) -> [[Vec4; 2]; 3] {
+        let mut out = [[Vec4::ZERO; 2]; 3];
+        for (i, lanes) in out.iter_mut().enumerate() {
+            if small {
                 let e0 = self.edges0[i] as i32;
                 let step = self.lane_step[i] as i32;
-                let mut lanes = [0i32; 8];
-                for (k, v) in lanes.iter_mut().enumerate() {
-                    *v = e0.wrapping_add(step.wrapping_mul(k as i32));
-                }
-                for k in 0..8 {
-                    out[i][k] = lanes[k] as f32;
-                }
-            }
-        } else {
-            for i in 0..3 {
-                for k in 0..8 {
-                    out[i][k] = (self.edges0[i] + self.lane_step[i] * k as i64) as f32;
-                }
+                *lanes = i32_lanes_f32(e0, step);
+            } else {
+                let (e0, step) = (self.edges0[i], self.lane_step[i]);
+                let lane = |k: i64| (e0 + step * k) as f32;
+                *lanes = [
+                    Vec4::new(lane(0), lane(1), lane(2), lane(3)),
+                    Vec4::new(lane(4), lane(5), lane(6), lane(7)),
+                ];
             }
         }
         out
     }
+}
+
+/// `e0 + k·step` (wrapping `i32`) as `f32` for lanes `k = 0..8`, four lanes
+/// per operation: the same rounding as `as f32` per lane.
+#[inline(always)]
+fn i32_lanes_f32(e0: i32, step: i32) -> [Vec4; 2] {
+    let mut lanes = [0i32; 8];
+    for (k, v) in lanes.iter_mut().enumerate() {
+        *v = e0.wrapping_add(step.wrapping_mul(k as i32));
+    }
+    let mut f = [0.0f32; 8];
+    for k in 0..8 {
+        f[k] = lanes[k] as f32;
+    }
+    [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])]
 }
 
 /// Rasterizes one primitive into one tile: every covered sample whose depth
@@ -386,6 +397,9 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
             ];
             let mut reject = false;
             let mut accept = true;
+            // Edges negative somewhere in the block: only these are tested
+            // per lane (an edge >= 0 at every corner is >= 0 everywhere).
+            let mut crossing = [false; 3];
             for i in 0..3 {
                 let lo = corners[0][i]
                     .min(corners[1][i])
@@ -399,6 +413,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
                     - e.bias[i];
                 reject |= hi < 0;
                 accept &= lo >= 0;
+                crossing[i] = lo < 0;
             }
             if !reject {
                 let inside: u8 = if bx + BLOCK <= rect.x1 {
@@ -417,14 +432,17 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
                     let covered: u8 = if accept {
                         inside
                     } else {
-                        let mut m = 0u8;
-                        for k in 0..8 {
-                            let v = (start[0] + lane_offsets[0][k])
-                                | (start[1] + lane_offsets[1][k])
-                                | (start[2] + lane_offsets[2][k]);
-                            m |= u8::from(v >= 0) << k;
+                        let mut m = inside;
+                        for i in 0..3 {
+                            if crossing[i] {
+                                let mut lanes = 0u8;
+                                for k in 0..8 {
+                                    lanes |= u8::from(start[i] + lane_offsets[i][k] >= 0) << k;
+                                }
+                                m &= lanes;
+                            }
                         }
-                        m & inside
+                        m
                     };
                     if covered != 0 {
                         let row = ((y - rect.y0) * TILE_W + (bx - rect.x0)) as usize
@@ -668,38 +686,42 @@ impl Weights {
 }
 
 impl Weights {
-    /// [`barycentric`](Self::barycentric) for 8 lanes at once (`e[i][k]`:
-    /// edge `i` at lane `k`), the same operations per lane, so the same bits.
+    /// [`barycentric`](Self::barycentric) for 8 lanes at once, four per
+    /// [`Vec4`] (`l[i][h]`: edge `i` at lanes `4h..4h + 4`, already converted
+    /// to `f32`): the same IEEE operations per lane, so the same bits.
     #[inline(always)]
-    /// `e[i][k]`: edge `i` at lane `k`, already converted to `f32`.
     pub fn barycentric8(
         &self,
-        mut l: [[f32; 8]; 3],
+        mut l: [[Vec4; 2]; 3],
         interpolation: Interpolation,
-    ) -> [[f32; 8]; 3] {
+    ) -> [[Vec4; 2]; 3] {
         if interpolation == Interpolation::Perspective {
-            for i in 0..3 {
-                for v in &mut l[i] {
-                    *v *= self.inv_w[i];
-                }
+            for (lanes, &inv_w) in l.iter_mut().zip(&self.inv_w) {
+                let inv_w = Vec4::splat(inv_w);
+                lanes[0] *= inv_w;
+                lanes[1] *= inv_w;
             }
         }
-        for k in 0..8 {
-            let inv_sum = 1.0 / (l[0][k] + l[1][k] + l[2][k]);
-            for lane in &mut l {
-                lane[k] *= inv_sum;
+        for h in 0..2 {
+            let inv_sum = Vec4::ONE / (l[0][h] + l[1][h] + l[2][h]);
+            for lanes in &mut l {
+                lanes[h] *= inv_sum;
             }
         }
         match self.map {
             BaryMap::Identity => l,
             BaryMap::Swapped => [l[0], l[2], l[1]],
             BaryMap::Clipped(b) => {
-                let mut out = [[0.0f32; 8]; 3];
-                for k in 0..8 {
-                    let v = b[0] * l[0][k] + b[1] * l[1][k] + b[2] * l[2][k];
-                    out[0][k] = v.x;
-                    out[1][k] = v.y;
-                    out[2][k] = v.z;
+                let mut out = [[Vec4::ZERO; 2]; 3];
+                for (c, lanes) in out.iter_mut().enumerate() {
+                    let (b0, b1, b2) = (
+                        Vec4::splat(b[0][c]),
+                        Vec4::splat(b[1][c]),
+                        Vec4::splat(b[2][c]),
+                    );
+                    for h in 0..2 {
+                        lanes[h] = b0 * l[0][h] + b1 * l[1][h] + b2 * l[2][h];
+                    }
                 }
                 out
             }

@@ -214,7 +214,7 @@ impl<V: Varying, P: Copy, S: FragmentShader<V, P>> Visit for &mut ShadeVisitor<'
             for k in (0..8).filter(|k| r.mask & (1 << k) != 0) {
                 let exact = r.edges(k);
                 for i in 0..3 {
-                    debug_assert_eq!(lanes[i][k], exact[i] as f32);
+                    debug_assert_eq!(lanes[i][k / 4][k % 4], exact[i] as f32);
                 }
             }
             FragmentRow::interpolated(

@@ -158,14 +158,17 @@ pub struct Fragment<V> {
 /// Lanes of a [`FragmentRow`].
 pub const ROW_LANES: usize = 8;
 
+/// The interpolation weights of the 8 lanes of a [`FragmentRow`], four
+/// lanes per [`Vec4`]: `weights[i][h]` holds the weight of vertex `i` at
+/// lanes `4h .. 4h + 4` (lane `k` is `weights[i][k / 4][k % 4]`).
+pub type RowWeights = [[Vec4; 2]; 3];
+
 /// How the lanes of a [`FragmentRow`] get their varyings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum RowVarying<V> {
-    /// `weighted_sum(values, [w0[k], w1[k], w2[k]])` per lane.
-    Interpolated {
-        values: [V; 3],
-        weights: [[f32; ROW_LANES]; 3],
-    },
+    /// `weighted_sum(values, [w0[k], w1[k], w2[k]])` per lane (lane `k`
+    /// of `w_i` is `weights[i][k / 4][k % 4]`).
+    Interpolated { values: [V; 3], weights: RowWeights },
     /// One value for every lane ([`Interpolation::Flat`], or a zero-sized
     /// varying).
     Constant(V),
@@ -195,7 +198,7 @@ pub struct FragmentRow<V> {
 
 impl<V: Varying> FragmentRow<V> {
     /// A row whose lanes interpolate `values` with per-lane `weights`
-    /// (`weights[i][k]` is lane `k`'s weight of `values[i]`).
+    /// (see [`RowWeights`]).
     pub(crate) fn interpolated(
         x: u32,
         y: u32,
@@ -204,7 +207,7 @@ impl<V: Varying> FragmentRow<V> {
         triangle: u32,
         front_facing: bool,
         values: [V; 3],
-        weights: [[f32; ROW_LANES]; 3],
+        weights: RowWeights,
     ) -> FragmentRow<V> {
         FragmentRow {
             x,
@@ -246,18 +249,24 @@ impl<V: Varying> FragmentRow<V> {
     pub fn varying(&self, k: usize) -> V {
         match &self.varying {
             RowVarying::Interpolated { values, weights } => {
-                V::weighted_sum(*values, [weights[0][k], weights[1][k], weights[2][k]])
+                let (h, j) = (k / 4, k % 4);
+                V::weighted_sum(
+                    *values,
+                    [weights[0][h][j], weights[1][h][j], weights[2][h][j]],
+                )
             }
             RowVarying::Constant(v) => *v,
         }
     }
 
     /// The three per-vertex values and the per-lane weights, when the
-    /// varyings are interpolated (for shaders that interpolate lanes
-    /// themselves: lane `k` is `weighted_sum(values, [w[0][k], w[1][k], w[2][k]])`);
-    /// `None` when every lane carries [`varying(0)`](Self::varying).
+    /// varyings are interpolated (for shaders that interpolate four lanes
+    /// at a time themselves: lane `k` is `weighted_sum(values, [w[0][h][j],
+    /// w[1][h][j], w[2][h][j]])` with `h = k / 4`, `j = k % 4`, see
+    /// [`RowWeights`]); `None` when every lane carries
+    /// [`varying(0)`](Self::varying).
     #[inline(always)]
-    pub fn interpolation(&self) -> Option<(&[V; 3], &[[f32; ROW_LANES]; 3])> {
+    pub fn interpolation(&self) -> Option<(&[V; 3], &RowWeights)> {
         match &self.varying {
             RowVarying::Interpolated { values, weights } => Some((values, weights)),
             RowVarying::Constant(_) => None,

@@ -85,18 +85,19 @@ impl Encoding {
     #[inline(always)]
     #[must_use]
     pub fn encode_rgba8_x4(self, r: Vec4, g: Vec4, b: Vec4) -> [[u8; 4]; 4] {
-        let codes = match self {
-            Encoding::Srgb => [r, g, b].map(|c| {
-                let c = c.to_array();
-                [srgb8(c[0]), srgb8(c[1]), srgb8(c[2]), srgb8(c[3])]
-            }),
-            Encoding::Linear => return linear_rgba8_x4(r, g, b),
-        };
-        let mut out = [[0u8; 4]; 4];
-        for k in 0..4 {
-            out[k] = [codes[0][k], codes[1][k], codes[2][k], 255];
+        match self {
+            // Explicit per-lane calls: `array::map` closures do not always
+            // inline.
+            Encoding::Srgb => {
+                let (r, g, b) = (r.to_array(), g.to_array(), b.to_array());
+                let mut out = [[0u8; 4]; 4];
+                for k in 0..4 {
+                    out[k] = [srgb8(r[k]), srgb8(g[k]), srgb8(b[k]), 255];
+                }
+                out
+            }
+            Encoding::Linear => linear_rgba8_x4(r, g, b),
         }
-        out
     }
 
     /// Encodes one linear channel to 16 bits: `round(65535 · f(c))` with the
@@ -166,8 +167,10 @@ pub fn linear8(c: f32) -> u8 {
 }
 
 /// Opaque RGBA8 pixels of four linear colours in lanes, [`linear8`] per
-/// channel: the codes of [`linear8_x4`] packed as `r | g << 8 | b << 16 |
-/// 255 << 24` with four-lane integer operations (no byte shuffling).
+/// channel: the lanes of [`linear8_x4`] packed as `r | g << 8 | b << 16 |
+/// 255 << 24` with four-lane integer operations (no byte shuffling, no
+/// masks: the shifts drop the high bytes of `g` and `b`, and the alpha
+/// byte covers that of `r`).
 #[inline(always)]
 fn linear_rgba8_x4(r: Vec4, g: Vec4, b: Vec4) -> [[u8; 4]; 4] {
     let (r, g, b) = (linear8_x4(r), linear8_x4(g), linear8_x4(b));
@@ -179,27 +182,31 @@ fn linear_rgba8_x4(r: Vec4, g: Vec4, b: Vec4) -> [[u8; 4]; 4] {
 }
 
 /// [`linear8`] on four lanes: the same codes (NaN → 0 included), each in
-/// the low byte of a `u32` lane (the other bits 0). The sum
-/// `c · 255 + 0.5` lies in [0.5, 255.5], where truncation is `as u8`.
+/// the low byte of a `u32` lane whose bits 8..24 are 0 (the top byte is
+/// not: callers shift it out or cover it).
 #[inline(always)]
 fn linear8_x4(c: Vec4) -> [u32; 4] {
-    let not_nan = c.cmpeq(c);
-    let clamped = c.max(Vec4::ZERO).min(Vec4::ONE);
-    let v = Vec4::select(not_nan, clamped * 255.0 + 0.5, Vec4::ZERO);
-    // floor(v) without a saturating cast per lane: adding and subtracting
-    // 2^23 rounds to the nearest integer (exact for 0 <= v < 2^23), one
-    // less where that rounded up; the integer t then sits in the low
-    // mantissa bits of t + 2^23.
+    // `max` first: glam's `max` gives the other operand for a NaN lane (the
+    // SSE2 `maxps` and the scalar `f32::max` alike), so NaN becomes 0 as in
+    // `linear8` (the tests check it). The sum `c · 255 + 0.5` lies in
+    // [0.5, 255.5], where truncation is `as u8`.
+    let v = c.max(Vec4::ZERO).min(Vec4::ONE) * 255.0 + 0.5;
+    // floor(v) without a saturating cast per lane: adding 2^23 rounds to
+    // the nearest integer t (exact for 0 <= v < 2^23), which then sits in
+    // the low mantissa bits of t + 2^23; where that rounded up, the
+    // comparison mask (all ones, -1 as an integer) takes one off.
     const MAGIC: f32 = 8_388_608.0;
-    let rounded = (v + MAGIC) - MAGIC;
-    let floor = rounded - Vec4::select(rounded.cmpgt(v), Vec4::ONE, Vec4::ZERO);
-    let f = (floor + MAGIC).to_array();
-    [
-        f[0].to_bits() & 0xff,
-        f[1].to_bits() & 0xff,
-        f[2].to_bits() & 0xff,
-        f[3].to_bits() & 0xff,
-    ]
+    let biased = v + MAGIC;
+    // The mask's bits as lanes: a select of all-ones bits (a bitwise
+    // operation in glam's SSE2 backend, folded away).
+    let all_ones = Vec4::splat(f32::from_bits(u32::MAX));
+    let up = Vec4::select((biased - MAGIC).cmpgt(v), all_ones, Vec4::ZERO).to_array();
+    let bits = biased.to_array();
+    let mut out = [0u32; 4];
+    for k in 0..4 {
+        out[k] = bits[k].to_bits().wrapping_add(up[k].to_bits());
+    }
+    out
 }
 
 const LUT_BUCKETS: usize = 4096;

@@ -20,7 +20,7 @@ use glam::{BVec4A, Mat3, Mat4, Vec3, Vec4};
 use lucerna_mesh::{Aabb, Weighting};
 use lucerna_raster::{
     Buffer2d, ClipVertex, Fragment, FragmentRow, FragmentShader, Interpolation, ROW_LANES,
-    RasterConfig, Rasterizer, Resolve, Visible,
+    RasterConfig, Rasterizer, Resolve, RowWeights, Visible,
 };
 use lucerna_reflection::{Light, Material, Specular, Vec3x4, shade, shade_x4};
 use rayon::prelude::*;
@@ -341,16 +341,6 @@ pub(crate) trait PixelSink: Sync {
     type Pixel: Copy + Send + Sync;
     type Cell: Send + Sync;
     fn pixel(&self, color: Vec3) -> Self::Pixel;
-    /// [`pixel`](Self::pixel) of eight colours given channel by channel
-    /// (`rgb[c][k]`: channel `c` of colour `k`); the same pixels.
-    #[inline(always)]
-    fn pixels_x8(&self, rgb: &[[f32; ROW_LANES]; 3]) -> [Self::Pixel; ROW_LANES] {
-        let mut pixels = [self.pixel(Vec3::ZERO); ROW_LANES];
-        for (k, p) in pixels.iter_mut().enumerate() {
-            *p = self.pixel(Vec3::new(rgb[0][k], rgb[1][k], rgb[2][k]));
-        }
-        pixels
-    }
     /// [`pixel`](Self::pixel) of four colours in lanes; the same pixels.
     #[inline(always)]
     fn pixels_x4(&self, rgb: Vec3x4) -> [Self::Pixel; 4] {
@@ -376,11 +366,6 @@ impl PixelSink for Encoded {
     #[inline(always)]
     fn pixel(&self, color: Vec3) -> [u8; 4] {
         self.0.encode_rgba8(color)
-    }
-
-    #[inline(always)]
-    fn pixels_x8(&self, rgb: &[[f32; ROW_LANES]; 3]) -> [[u8; 4]; ROW_LANES] {
-        self.0.encode_rgba8_x8(rgb)
     }
 
     #[inline(always)]
@@ -426,24 +411,36 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
         Some(self.0.pixel(fragment.varying))
     }
 
-    /// Eight lanes at once: the colour interpolated channel by channel as
-    /// arrays (the operations of `Vec3::weighted_sum`, in the same order, so
-    /// the same bits as [`shade`](Self::shade)), then encoded.
+    /// Eight lanes at once, four per [`Vec4`]: the colour interpolated
+    /// channel by channel (the operations of `Vec3::weighted_sum`, in the
+    /// same order, so the same bits as [`shade`](Self::shade)), then encoded
+    /// four pixels at a time.
     #[inline(always)]
     fn shade_row(&self, row: &FragmentRow<Vec3>, out: &mut [S::Pixel]) -> u8 {
         let Some((v, w)) = row.interpolation() else {
             let pixel = self.0.pixel(row.varying(0));
             return fill_lanes(row.mask, pixel, out);
         };
-        // Explicit loops: `array::from_fn` does not always inline its closure.
-        let mut rgb = [[0.0f32; ROW_LANES]; 3];
-        for (c, channel) in rgb.iter_mut().enumerate() {
-            let (a, b, d) = (v[0][c], v[1][c], v[2][c]);
-            for k in 0..ROW_LANES {
-                channel[k] = a * w[0][k] + b * w[1][k] + d * w[2][k];
-            }
-        }
-        store_lanes(row.mask, &self.0.pixels_x8(&rgb), out)
+        // Explicit calls: closures (`array::map`) do not always inline.
+        let lo = self.0.pixels_x4(interpolate_x4(v, w, 0));
+        let hi = self.0.pixels_x4(interpolate_x4(v, w, 1));
+        let mut pixels = [lo[0]; ROW_LANES];
+        pixels[..4].copy_from_slice(&lo);
+        pixels[4..].copy_from_slice(&hi);
+        store_lanes(row.mask, &pixels, out)
+    }
+}
+
+/// Lanes `4h .. 4h + 4` of a Gouraud row: `Vec3::weighted_sum` per lane,
+/// channel by channel (the same operations in the same order, so the same
+/// bits).
+#[inline(always)]
+fn interpolate_x4(v: &[Vec3; 3], w: &RowWeights, h: usize) -> Vec3x4 {
+    let (w0, w1, w2) = (w[0][h], w[1][h], w[2][h]);
+    Vec3x4 {
+        x: Vec4::splat(v[0].x) * w0 + Vec4::splat(v[1].x) * w1 + Vec4::splat(v[2].x) * w2,
+        y: Vec4::splat(v[0].y) * w0 + Vec4::splat(v[1].y) * w1 + Vec4::splat(v[2].y) * w2,
+        z: Vec4::splat(v[0].z) * w0 + Vec4::splat(v[1].z) * w1 + Vec4::splat(v[2].z) * w2,
     }
 }
 
