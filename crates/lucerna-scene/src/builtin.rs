@@ -9,9 +9,14 @@
 //! | `ellipsoid` | `semi_axes` ([1, 0.75, 0.5]), `slices` (48), `stacks` (24) | as `uv_sphere` |
 //! | `cube` | `size` (2, the edge length) | 12 |
 //! | `plane` | `size` (4), `subdivisions` (1, 1..=4096) | 2·subdivisions² |
+//! | `jittered_sphere` | `cells` (16, 3..=2048), `jitter` (0.35, 0..=0.49 cell), `seed` (0x6c756365726e6131) | 4·cells·(cells−1) |
 //!
 //! Every shape is centred on the origin (the plane lies in y = 0 facing +y)
-//! and carries exact analytic normals. Lengths must be finite and positive,
+//! and carries exact analytic normals, except `jittered_sphere`: the unit
+//! lat-long sphere of the normals protocol (accuracy.md §1) with every vertex
+//! moved by up to ±`jitter` cells and put back on the sphere, which makes
+//! slivers; it comes **without** normals, so the scene's `[normals]`
+//! weighting computes them (the failure-mode catalogue's item 6). Lengths must be finite and positive,
 //! and a shape may have at most 2²⁴ (16,777,216) triangles.
 
 use glam::Vec3;
@@ -26,16 +31,18 @@ pub(crate) enum Shape {
     Ellipsoid,
     Cube,
     Plane,
+    JitteredSphere,
 }
 
 /// Every shape, in documentation order.
-pub(crate) const SHAPES: [Shape; 6] = [
+pub(crate) const SHAPES: [Shape; 7] = [
     Shape::UvSphere,
     Shape::Icosphere,
     Shape::Torus,
     Shape::Ellipsoid,
     Shape::Cube,
     Shape::Plane,
+    Shape::JitteredSphere,
 ];
 
 impl Shape {
@@ -48,6 +55,7 @@ impl Shape {
             Shape::Ellipsoid => "ellipsoid",
             Shape::Cube => "cube",
             Shape::Plane => "plane",
+            Shape::JitteredSphere => "jittered_sphere",
         }
     }
 
@@ -70,6 +78,7 @@ impl Shape {
             Shape::Ellipsoid => &["semi_axes", "slices", "stacks"],
             Shape::Cube => &["size"],
             Shape::Plane => &["size", "subdivisions"],
+            Shape::JitteredSphere => &["cells", "jitter", "seed"],
         }
     }
 
@@ -93,6 +102,9 @@ pub(crate) struct ShapeParameters {
     pub semi_axes: Option<[f32; 3]>,
     pub size: Option<f32>,
     pub subdivisions: Option<u32>,
+    pub cells: Option<u32>,
+    pub jitter: Option<f32>,
+    pub seed: Option<u64>,
 }
 
 /// A parameter out of range: its name and the problem.
@@ -137,6 +149,7 @@ enum Resolved {
     Ellipsoid(Vec3, u32, u32),
     Cube(f32),
     Plane(f32, u32),
+    JitteredSphere(u32, f32, u64),
 }
 
 fn resolve(shape: Shape, p: &ShapeParameters) -> Result<Resolved, ParameterError> {
@@ -188,8 +201,26 @@ fn resolve_parameters(shape: Shape, p: &ShapeParameters) -> Result<Resolved, Par
             length("size", p.size, 4.0)?,
             count("subdivisions", p.subdivisions, 1, 1..=4096)?,
         ),
+        Shape::JitteredSphere => {
+            let jitter = p.jitter.unwrap_or(0.35);
+            if !(0.0..=0.49).contains(&jitter) {
+                return Err((
+                    "jitter",
+                    format!("jitter must lie in 0..=0.49 (cells), got {jitter}"),
+                ));
+            }
+            Resolved::JitteredSphere(
+                count("cells", p.cells, 16, 3..=2048)?,
+                jitter,
+                p.seed.unwrap_or(JITTER_SEED),
+            )
+        }
     })
 }
+
+/// The default seed of `jittered_sphere`: the one `cargo xtask normals` and
+/// the failure-mode tests use ("lucerna1" in ASCII).
+const JITTER_SEED: u64 = 0x6c75_6365_726e_6131;
 
 /// Most triangles a built-in shape may have (2²⁴).
 pub(crate) const MAX_BUILTIN_TRIANGLES: u64 = 1 << 24;
@@ -207,6 +238,7 @@ impl Resolved {
             Resolved::Torus(_, _, a, b) => (2 * n(a) * n(b), "major_segments"),
             Resolved::Cube(_) => (12, "size"),
             Resolved::Plane(_, s) => (2 * n(s) * n(s), "subdivisions"),
+            Resolved::JitteredSphere(cells, _, _) => (4 * n(cells) * (n(cells) - 1), "cells"),
         }
     }
 }
@@ -226,6 +258,9 @@ pub(crate) fn build(shape: Shape, p: &ShapeParameters) -> Result<Mesh, Parameter
         Resolved::Ellipsoid(axes, slices, stacks) => shapes::ellipsoid(axes, slices, stacks),
         Resolved::Cube(size) => shapes::cube(size),
         Resolved::Plane(size, n) => shapes::plane(size, n),
+        Resolved::JitteredSphere(cells, jitter, seed) => {
+            shapes::grid(shapes::Surface::Sphere, cells, jitter, seed).mesh
+        }
     })
 }
 
@@ -239,9 +274,52 @@ mod tests {
             assert_eq!(Shape::from_name(shape.name()), Some(shape));
             let mesh = build(shape, &ShapeParameters::default()).unwrap();
             assert!(mesh.triangle_count() > 0, "{}", shape.name());
-            assert!(mesh.normals().is_some(), "{}", shape.name());
+            // Every shape carries exact normals but the jittered sphere,
+            // whose normals the scene's weighting computes.
+            assert_eq!(
+                mesh.normals().is_some(),
+                shape != Shape::JitteredSphere,
+                "{}",
+                shape.name()
+            );
         }
         assert_eq!(Shape::from_name("sphere"), None);
+    }
+
+    #[test]
+    fn jittered_sphere_is_the_protocol_mesh_with_slivers() {
+        let p = ShapeParameters::default();
+        let mesh = build(Shape::JitteredSphere, &p).unwrap();
+        // 4·N·(N − 1) at the default N = 16, the mesh of `xtask normals`.
+        assert_eq!(mesh.triangle_count(), 960);
+        let protocol = shapes::grid(shapes::Surface::Sphere, 16, 0.35, JITTER_SEED).mesh;
+        assert_eq!(mesh, protocol);
+        // Jitter makes slivers: some corner of 150° or more (none on the
+        // regular grid, the control).
+        let widest = |m: &Mesh| {
+            m.indices()
+                .iter()
+                .flat_map(|t| {
+                    let p = t.map(|i| m.positions()[i as usize]);
+                    (0..3).map(move |k| {
+                        let (a, b, c) = (p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
+                        (b - a).angle_between(c - a).to_degrees()
+                    })
+                })
+                .fold(0.0f32, f32::max)
+        };
+        assert!(widest(&mesh) >= 150.0, "{}", widest(&mesh));
+        let regular = ShapeParameters {
+            jitter: Some(0.0),
+            ..ShapeParameters::default()
+        };
+        let regular = build(Shape::JitteredSphere, &regular).unwrap();
+        assert!(widest(&regular) < 150.0, "{}", widest(&regular));
+        let bad = ShapeParameters {
+            jitter: Some(0.5),
+            ..ShapeParameters::default()
+        };
+        assert_eq!(build(Shape::JitteredSphere, &bad).unwrap_err().0, "jitter");
     }
 
     #[test]

@@ -155,6 +155,9 @@ struct ObjectSection {
     semi_axes: Option<Spanned<[f32; 3]>>,
     size: Option<Spanned<f32>>,
     subdivisions: Option<Spanned<u32>>,
+    cells: Option<Spanned<u32>>,
+    jitter: Option<Spanned<f32>>,
+    seed: Option<Spanned<u64>>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -602,7 +605,7 @@ fn camera(ctx: &Ctx<'_>, c: &CameraSection) -> Result<CameraSpec, SceneError> {
 fn object(ctx: &Ctx<'_>, o: &ObjectSection) -> Result<ObjectSpec, SceneError> {
     let model = o.model.get_ref();
     let model_span = o.model.span();
-    let parameters: [(&'static str, Option<Range<usize>>); 11] = [
+    let parameters: [(&'static str, Option<Range<usize>>); 14] = [
         ("radius", o.radius.as_ref().map(Spanned::span)),
         ("slices", o.slices.as_ref().map(Spanned::span)),
         ("stacks", o.stacks.as_ref().map(Spanned::span)),
@@ -620,6 +623,9 @@ fn object(ctx: &Ctx<'_>, o: &ObjectSection) -> Result<ObjectSpec, SceneError> {
         ("semi_axes", o.semi_axes.as_ref().map(Spanned::span)),
         ("size", o.size.as_ref().map(Spanned::span)),
         ("subdivisions", o.subdivisions.as_ref().map(Spanned::span)),
+        ("cells", o.cells.as_ref().map(Spanned::span)),
+        ("jitter", o.jitter.as_ref().map(Spanned::span)),
+        ("seed", o.seed.as_ref().map(Spanned::span)),
     ];
     let source = if let Some(name) = model.strip_prefix("builtin:") {
         let Some(shape) = Shape::from_name(name) else {
@@ -655,6 +661,9 @@ fn object(ctx: &Ctx<'_>, o: &ObjectSection) -> Result<ObjectSpec, SceneError> {
             semi_axes: o.semi_axes.as_ref().map(|v| *v.get_ref()),
             size: get_f(&o.size),
             subdivisions: get_u(&o.subdivisions),
+            cells: get_u(&o.cells),
+            jitter: get_f(&o.jitter),
+            seed: o.seed.as_ref().map(|v| *v.get_ref()),
         };
         // Check the ranges now, so the message points at the parameter.
         if let Err((parameter, problem)) = crate::builtin::build_check(shape, &p) {

@@ -79,7 +79,7 @@ fn unknown_extension_and_unknown_builtin() {
     );
     assert_eq!(
         load_error(Path::new("builtin:teapot")),
-        "builtin:teapot: unknown built-in shape 'teapot' (known: uv_sphere, icosphere, torus, ellipsoid, cube, plane)"
+        "builtin:teapot: unknown built-in shape 'teapot' (known: uv_sphere, icosphere, torus, ellipsoid, cube, plane, jittered_sphere)"
     );
 }
 
