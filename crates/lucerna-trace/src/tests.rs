@@ -61,7 +61,8 @@ fn truth_at_16_and_64_spp_differs_only_at_the_silhouette() {
     println!("4x4 vs 8x8 spp: {d:?}");
     assert!(d.interior_pixels > 20_000, "{d:?}");
     assert!(d.interior_linear_max <= 1e-3, "{d:?}");
-    // The RMSE stand-in for "mean FLIP ≤ 0.001" (the notes measure 0.55
+    // An RMSE form of "mean FLIP ≤ 0.001" (the FLIP form itself is the xtask
+    // test `truth_at_16_and_64_spp_is_within_mean_flip_0_001`; the notes measure 0.55
     // codes all-pixel RMSE, all of it at the silhouette).
     assert!(d.code_rmse < 1.0, "{d:?}");
     assert!(d.interior_code_max <= 1, "{d:?}");

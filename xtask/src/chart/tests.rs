@@ -291,3 +291,56 @@ fn an_all_flat_adaptive_is_more_than_a_code_off_phong() {
     assert!(gouraud == 0 && phong == 0 && flat > 0);
     assert!(worst > 1, "{worst}");
 }
+
+/// Mean FLIP (nv-flip, default pixels per degree) between two truth images,
+/// both encoded to 8-bit sRGB.
+fn truth_mean_flip(a: &lucerna_trace::TraceImage, b: &lucerna_trace::TraceImage) -> f64 {
+    let rgb8 = |image: &lucerna_trace::TraceImage| -> Vec<u8> {
+        image
+            .linear
+            .as_slice()
+            .iter()
+            .flat_map(|c| {
+                [
+                    lucerna_shading::srgb8(c.x),
+                    lucerna_shading::srgb8(c.y),
+                    lucerna_shading::srgb8(c.z),
+                ]
+            })
+            .collect()
+    };
+    let (w, h) = (a.linear.width(), a.linear.height());
+    let map = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(w, h, &rgb8(a)),
+        nv_flip::FlipImageRgb8::with_data(w, h, &rgb8(b)),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    f64::from(nv_flip::FlipPool::from_image(&map).mean())
+}
+
+#[test]
+fn truth_at_16_and_64_spp_is_within_mean_flip_0_001() {
+    // Issue #6's sanity check in its own metric: the analytic truth at 4 × 4
+    // (16) against 8 × 8 (64) samples per pixel, all pixels, protocol size.
+    use lucerna_trace::{TraceOptions, protocol};
+    let tracer = protocol::analytic_sphere();
+    let render = |k: u32| {
+        tracer
+            .render(&TraceOptions {
+                width: protocol::SIZE,
+                height: protocol::SIZE,
+                samples_per_axis: k,
+                ..TraceOptions::default()
+            })
+            .unwrap()
+    };
+    let (one, four, eight) = (render(1), render(4), render(8));
+    let converged = truth_mean_flip(&four, &eight);
+    println!("mean FLIP, 16 vs 64 spp: {converged:.6}");
+    assert!(converged <= 0.001, "{converged}");
+    // Negative control: one sample per pixel (an aliased silhouette) is not
+    // within the bound, so the check can fail.
+    let aliased = truth_mean_flip(&one, &eight);
+    println!("mean FLIP, 1 vs 64 spp: {aliased:.6}");
+    assert!(aliased > 0.001, "{aliased}");
+}
