@@ -67,6 +67,27 @@ pub(crate) struct Metrics {
 /// Largest PSNR reported (identical images).
 const PSNR_CAP_DB: f64 = 99.0;
 
+/// The truth's linear image as packed 8-bit sRGB RGB bytes.
+pub(crate) fn truth_srgb8(truth: &TraceImage) -> Vec<u8> {
+    truth
+        .linear
+        .as_slice()
+        .iter()
+        .flat_map(|c| [srgb8(c.x), srgb8(c.y), srgb8(c.z)])
+        .collect()
+}
+
+/// Mean FLIP (nv-flip, default pixels per degree) of `test` against
+/// `reference`, both packed RGB8 images of `width × height`.
+pub(crate) fn mean_flip(width: u32, height: u32, reference: &[u8], test: &[u8]) -> f64 {
+    let map = nv_flip::flip(
+        nv_flip::FlipImageRgb8::with_data(width, height, reference),
+        nv_flip::FlipImageRgb8::with_data(width, height, test),
+        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    );
+    f64::from(nv_flip::FlipPool::from_image(&map).mean())
+}
+
 /// Compares a rasterized frame (with its linear image) against the truth;
 /// interior = the truth's all-hit mask AND the rasterizer's `coverage`.
 pub(crate) fn measure(
@@ -85,22 +106,12 @@ pub(crate) fn measure(
         .map(|(&a, &b)| a && b)
         .collect();
     let d = difference(&truth.linear, linear, &interior).map_err(|e| e.to_string())?;
-    let to_rgb8 = |pixels: &[[u8; 4]]| -> Vec<u8> {
-        pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).collect()
-    };
-    let reference: Vec<[u8; 4]> = truth
-        .linear
-        .as_slice()
-        .iter()
-        .map(|c| [srgb8(c.x), srgb8(c.y), srgb8(c.z), 255])
-        .collect();
-    let (w, h) = (truth.linear.width(), truth.linear.height());
-    let map = nv_flip::flip(
-        nv_flip::FlipImageRgb8::with_data(w, h, &to_rgb8(&reference)),
-        nv_flip::FlipImageRgb8::with_data(w, h, &to_rgb8(&frame.pixels)),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
+    let mean_flip = mean_flip(
+        truth.linear.width(),
+        truth.linear.height(),
+        &truth_srgb8(truth),
+        &frame.rgb8_bytes(),
     );
-    let mean_flip = f64::from(nv_flip::FlipPool::from_image(&map).mean());
     let psnr_db = if d.code_rmse > 0.0 {
         (20.0 * (255.0 / d.code_rmse).log10()).min(PSNR_CAP_DB)
     } else {

@@ -9,6 +9,7 @@
 
 use super::report::{
     Metrics, Row, asymptotic, from_csv, log_log_slope, ratchet, to_csv, triangles_to_reach,
+    truth_srgb8,
 };
 use super::{RATCHET_TOLERANCE, plot, ratchet_plan, run_sweep, workspace_root};
 
@@ -292,30 +293,10 @@ fn an_all_flat_adaptive_is_more_than_a_code_off_phong() {
     assert!(worst > 1, "{worst}");
 }
 
-/// Mean FLIP (nv-flip, default pixels per degree) between two truth images,
-/// both encoded to 8-bit sRGB.
+/// Mean FLIP between two truth images, both encoded to 8-bit sRGB.
 fn truth_mean_flip(a: &lucerna_trace::TraceImage, b: &lucerna_trace::TraceImage) -> f64 {
-    let rgb8 = |image: &lucerna_trace::TraceImage| -> Vec<u8> {
-        image
-            .linear
-            .as_slice()
-            .iter()
-            .flat_map(|c| {
-                [
-                    lucerna_shading::srgb8(c.x),
-                    lucerna_shading::srgb8(c.y),
-                    lucerna_shading::srgb8(c.z),
-                ]
-            })
-            .collect()
-    };
     let (w, h) = (a.linear.width(), a.linear.height());
-    let map = nv_flip::flip(
-        nv_flip::FlipImageRgb8::with_data(w, h, &rgb8(a)),
-        nv_flip::FlipImageRgb8::with_data(w, h, &rgb8(b)),
-        nv_flip::DEFAULT_PIXELS_PER_DEGREE,
-    );
-    f64::from(nv_flip::FlipPool::from_image(&map).mean())
+    super::report::mean_flip(w, h, &truth_srgb8(a), &truth_srgb8(b))
 }
 
 #[test]
