@@ -419,7 +419,7 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
     fn shade_row(&self, row: &FragmentRow<Vec3>, out: &mut [S::Pixel]) -> u8 {
         let Some((v, w)) = row.interpolation() else {
             let pixel = self.0.pixel(row.varying(0));
-            return fill_lanes(row.mask, pixel, out);
+            return store_lanes(row.mask, &[pixel; ROW_LANES], out);
         };
         // Explicit calls: closures (`array::map`) do not always inline.
         let lo = self.0.pixels_x4(interpolate_x4(v, w, 0));
@@ -459,21 +459,6 @@ fn store_lanes<P: Copy>(mask: u8, pixels: &[P; ROW_LANES], out: &mut [P]) -> u8 
     mask
 }
 
-/// Writes `pixel` to `out[k]` for the lanes in `mask`; returns `mask`.
-#[inline(always)]
-fn fill_lanes<P: Copy>(mask: u8, pixel: P, out: &mut [P]) -> u8 {
-    if mask == 0xff && out.len() >= ROW_LANES {
-        out[..ROW_LANES].fill(pixel);
-    } else {
-        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
-            if mask & (1 << k) != 0 {
-                *slot = pixel;
-            }
-        }
-    }
-    mask
-}
-
 /// Flat's fragment stage: the face's cached pixel (lit on first use). A
 /// named type so that the call inlines into the per-sample loop.
 struct FlatShader<'a, 'g, 'x, S: PixelSink> {
@@ -503,7 +488,7 @@ impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
         let pixel = self
             .sink
             .cached(cell, || self.context.face_color(row.triangle, back));
-        fill_lanes(row.mask, pixel, out)
+        store_lanes(row.mask, &[pixel; ROW_LANES], out)
     }
 }
 
