@@ -46,36 +46,18 @@ impl Encoding {
 
     /// [`encode_rgba8`](Self::encode_rgba8) for eight colours at once, given
     /// channel by channel (`rgb[c][k]` is channel `c` of colour `k`): the
-    /// same codes, with the transfer curve chosen once and the linear
-    /// encoding four lanes per instruction.
+    /// same codes, as two [`encode_rgba8_x4`](Self::encode_rgba8_x4) calls.
     #[inline(always)]
     #[must_use]
     pub fn encode_rgba8_x8(self, rgb: &[[f32; 8]; 3]) -> [[u8; 4]; 8] {
-        let mut codes = [[0u8; 8]; 3];
-        match self {
-            Encoding::Srgb => {
-                for (code, channel) in codes.iter_mut().zip(rgb) {
-                    for k in 0..8 {
-                        code[k] = srgb8(channel[k]);
-                    }
-                }
-            }
-            Encoding::Linear => {
-                let half = |h: usize| {
-                    let lanes = |c: usize| Vec4::from_slice(&rgb[c][h..h + 4]);
-                    linear_rgba8_x4(lanes(0), lanes(1), lanes(2))
-                };
-                let (lo, hi) = (half(0), half(4));
-                let mut out = [[0u8; 4]; 8];
-                out[..4].copy_from_slice(&lo);
-                out[4..].copy_from_slice(&hi);
-                return out;
-            }
-        }
+        let half = |h: usize| {
+            let lanes = |c: usize| Vec4::from_slice(&rgb[c][h..h + 4]);
+            self.encode_rgba8_x4(lanes(0), lanes(1), lanes(2))
+        };
+        let (lo, hi) = (half(0), half(4));
         let mut out = [[0u8; 4]; 8];
-        for k in 0..8 {
-            out[k] = [codes[0][k], codes[1][k], codes[2][k], 255];
-        }
+        out[..4].copy_from_slice(&lo);
+        out[4..].copy_from_slice(&hi);
         out
     }
 
