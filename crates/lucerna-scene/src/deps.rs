@@ -8,7 +8,7 @@ const MAX_DEPTH: u32 = 4;
 
 /// Every file `path` refers to, itself included: the models of a TOML scene,
 /// the material libraries and texture maps of an OBJ, the external buffers
-/// and images of a glTF. Best effort and infallible: unreadable or malformed
+/// and images of a glTF (.gltf, or the JSON chunk of a .glb). Best effort and infallible: unreadable or malformed
 /// files simply contribute no further references (loading reports those
 /// errors). Paths are as written, joined to the referring file's folder; a
 /// glTF's URIs are percent-decoded first, as the loader reads them.
@@ -72,9 +72,17 @@ fn collect(path: &Path, depth: u32, out: &mut Vec<PathBuf>) {
                 }
             }
         }
-        Some("gltf") => {
-            if let Ok(bytes) = std::fs::read(path)
-                && let Ok(root) = serde_json::from_slice::<serde_json::Value>(&bytes)
+        Some(kind @ ("gltf" | "glb")) => {
+            let bytes = std::fs::read(path).unwrap_or_default();
+            // A GLB's references are in its JSON chunk (external buffers and
+            // images are allowed beside the embedded BIN chunk).
+            let json = if kind == "glb" {
+                gltf::Glb::from_slice(&bytes).map(|glb| glb.json).ok()
+            } else {
+                Some(std::borrow::Cow::Borrowed(&bytes[..]))
+            };
+            if let Some(json) = json
+                && let Ok(root) = serde_json::from_slice::<serde_json::Value>(&json)
             {
                 for key in ["buffers", "images"] {
                     for item in root
@@ -109,5 +117,45 @@ mod tests {
     fn missing_or_unreadable_files_contribute_only_themselves() {
         let files = referenced_files(Path::new("/nonexistent/scene.toml"));
         assert_eq!(files, [PathBuf::from("/nonexistent/scene.toml")]);
+    }
+
+    /// A minimal GLB container: a 12-byte header, then one JSON chunk.
+    fn glb(json: &str) -> Vec<u8> {
+        let mut chunk = json.as_bytes().to_vec();
+        while chunk.len() % 4 != 0 {
+            chunk.push(b' ');
+        }
+        let total = 12 + 8 + chunk.len();
+        let mut out = Vec::new();
+        out.extend_from_slice(b"glTF");
+        out.extend_from_slice(&2u32.to_le_bytes());
+        out.extend_from_slice(&(total as u32).to_le_bytes());
+        out.extend_from_slice(&(chunk.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"JSON");
+        out.extend_from_slice(&chunk);
+        out
+    }
+
+    #[test]
+    fn a_glbs_external_buffers_and_images_are_listed() {
+        let dir = std::env::temp_dir().join(format!("lucerna-deps-glb-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let json = r#"{"asset":{"version":"2.0"},
+            "buffers":[{"byteLength":4},{"byteLength":4,"uri":"outside%20it.bin"}],
+            "images":[{"uri":"data:image/png;base64,AAAA"},{"uri":"tex.png"}]}"#;
+        let path = dir.join("model.glb");
+        std::fs::write(&path, glb(json)).unwrap();
+        let files = referenced_files(&path);
+        // Not a GLB (the same bytes as JSON text): only the file itself.
+        let text = dir.join("not-a-container.glb");
+        std::fs::write(&text, json).unwrap();
+        let text_files = referenced_files(&text);
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(
+            files,
+            [path, dir.join("outside it.bin"), dir.join("tex.png")],
+            "the BIN chunk and data URIs are not files"
+        );
+        assert_eq!(text_files, [text]);
     }
 }
