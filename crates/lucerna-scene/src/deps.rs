@@ -122,7 +122,7 @@ mod tests {
     /// A minimal GLB container: a 12-byte header, then one JSON chunk.
     fn glb(json: &str) -> Vec<u8> {
         let mut chunk = json.as_bytes().to_vec();
-        while chunk.len() % 4 != 0 {
+        while !chunk.len().is_multiple_of(4) {
             chunk.push(b' ');
         }
         let total = 12 + 8 + chunk.len();
