@@ -45,7 +45,7 @@ pub mod shapes;
 mod weld;
 
 pub use crease::NormalOptions;
-pub use diagnostics::Diagnostics;
+pub use diagnostics::{Diagnostics, SLIVER_CORNER_DEGREES};
 pub use error::{Attribute, MeshError};
 pub use mesh::{Aabb, Mesh};
 pub use normals::Weighting;

@@ -256,6 +256,39 @@ fn diagnostics_of_an_open_cube_and_a_soup() {
     assert_eq!(d.unused_vertices, 1);
 }
 
+#[test]
+fn corner_angles_and_slivers() {
+    //                ·2     [0, 1, 2]: right angle at 1 (widest corner 90°)
+    //              ⟋ |      [0, 1, 3]: a cap, apex 3 at 151.9° (a sliver)
+    //           ⟋    |      [0, 1, 4]: a cap, apex 4 at 149.9° (not one)
+    //    0 ··· 4·3 ··· 1    [0, 1, 5]: 5 on the base, collinear (degenerate)
+    //            5
+    // A cap of base 2 and apex angle θ has height tan((180° − θ)/2).
+    let apex = |theta: f32| ((180.0 - theta) / 2.0).to_radians().tan();
+    let mesh = Mesh::new(
+        vec![
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 2.0, 0.0),
+            Vec3::new(0.0, apex(151.9), 0.0),
+            Vec3::new(0.0, apex(149.9), 0.0),
+            Vec3::new(0.5, 0.0, 0.0),
+        ],
+        vec![[0, 1, 2], [0, 1, 3], [0, 1, 4], [0, 1, 5]],
+    )
+    .unwrap();
+    let angles = mesh.largest_corner_angles();
+    assert!((angles[0] - 90.0).abs() < 1e-4, "{angles:?}");
+    assert!((angles[1] - 151.9).abs() < 1e-3, "{angles:?}");
+    assert!((angles[2] - 149.9).abs() < 1e-3, "{angles:?}");
+    assert_eq!(angles[3], 180.0, "degenerate: 180, never NaN");
+    let d = mesh.diagnostics();
+    assert_eq!((d.sliver_triangles, d.degenerate_triangles), (1, 1));
+    // Repeated corners are degenerate too, not NaN.
+    let repeated = Mesh::new(vec![Vec3::ZERO, Vec3::X], vec![[0, 0, 1]]).unwrap();
+    assert_eq!(repeated.largest_corner_angles(), [180.0]);
+}
+
 /// Every triangle gets its own three vertices (as glTF and OBJ often
 /// deliver), optionally one extra unused vertex at the end.
 fn soup_of(mesh: &Mesh, unused: bool) -> Mesh {

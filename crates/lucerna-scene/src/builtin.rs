@@ -296,18 +296,7 @@ mod tests {
         assert_eq!(mesh, protocol);
         // Jitter makes slivers: some corner of 150° or more (none on the
         // regular grid, the control).
-        let widest = |m: &Mesh| {
-            m.indices()
-                .iter()
-                .flat_map(|t| {
-                    let p = t.map(|i| m.positions()[i as usize]);
-                    (0..3).map(move |k| {
-                        let (a, b, c) = (p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
-                        (b - a).angle_between(c - a).to_degrees()
-                    })
-                })
-                .fold(0.0f32, f32::max)
-        };
+        let widest = |m: &Mesh| m.largest_corner_angles().into_iter().fold(0.0f32, f32::max);
         assert!(widest(&mesh) >= 150.0, "{}", widest(&mesh));
         let regular = ShapeParameters {
             jitter: Some(0.0),

@@ -93,6 +93,7 @@ fn add(a: Diagnostics, b: Diagnostics) -> Diagnostics {
         triangles: a.triangles + b.triangles,
         vertices: a.vertices + b.vertices,
         degenerate_triangles: a.degenerate_triangles + b.degenerate_triangles,
+        sliver_triangles: a.sliver_triangles + b.sliver_triangles,
         boundary_edges: a.boundary_edges + b.boundary_edges,
         non_manifold_edges: a.non_manifold_edges + b.non_manifold_edges,
         duplicate_vertices: a.duplicate_vertices + b.duplicate_vertices,

@@ -1243,26 +1243,6 @@ fn normal_error(sample: &shapes::SampledSurface, normals: &[Vec3]) -> (f64, f64,
     (sum / count.max(1) as f64, max, worst)
 }
 
-/// The largest corner angle of every triangle (degrees): a sliver has one
-/// near 180° (a needle has two near 0°).
-fn largest_corner_angles(mesh: &lucerna_mesh::Mesh) -> Vec<f64> {
-    let p = mesh.positions();
-    mesh.indices()
-        .iter()
-        .map(|t| {
-            let corner = |a: usize, b: usize, c: usize| {
-                let (a, b, c) = (
-                    p[t[a] as usize].as_dvec3(),
-                    p[t[b] as usize].as_dvec3(),
-                    p[t[c] as usize].as_dvec3(),
-                );
-                (b - a).angle_between(c - a).to_degrees()
-            };
-            corner(0, 1, 2).max(corner(1, 2, 0)).max(corner(2, 0, 1))
-        })
-        .collect()
-}
-
 /// The jittered surface of `xtask normals` lit by a point light beside the
 /// eye, seen along the exact normal at `focus` (so the vertex where the
 /// failing weightings are worst is in view, lit and in the highlight).
@@ -1332,9 +1312,9 @@ fn sliver_normals_weightings_picture() {
     let mut measured = Vec::new();
     for (name, surface) in surfaces {
         let sample = shapes::grid(surface, 16, 0.35, NORMALS_SEED);
-        let corners = largest_corner_angles(&sample.mesh);
-        let slivers = corners.iter().filter(|&&a| a >= 150.0).count();
-        let widest = corners.iter().copied().fold(0.0, f64::max);
+        let corners = sample.mesh.largest_corner_angles();
+        let slivers = sample.mesh.diagnostics().sliver_triangles;
+        let widest = corners.iter().copied().fold(0.0, f32::max);
         println!(
             "item 6, jittered {name} N=16: {} triangles, {slivers} with a corner >= 150°, widest corner {widest:.1}°",
             sample.mesh.triangle_count()

@@ -36,8 +36,10 @@ pub fn report(info: &ModelInfo) -> String {
     );
     let _ = writeln!(
         s,
-        "mesh        {} degenerate triangles, {} boundary edges, {} non-manifold edges, {} duplicate and {} unused vertices",
+        "mesh        {} degenerate triangles, {} slivers (a corner >= {}°), {} boundary edges, {} non-manifold edges, {} duplicate and {} unused vertices",
         d.degenerate_triangles,
+        d.sliver_triangles,
+        lucerna_mesh::SLIVER_CORNER_DEGREES,
         d.boundary_edges,
         d.non_manifold_edges,
         d.duplicate_vertices,
