@@ -657,6 +657,13 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     items.clear();
     items.resize(total, 0);
     for (i, r) in ranges.iter().enumerate() {
+        if r[2] - r[0] == 1 && r[3] - r[1] == 1 {
+            // Most small primitives touch one tile.
+            let slot = &mut cursor[r[1] as usize * tx + r[0] as usize];
+            items[*slot as usize] = i as u32;
+            *slot += 1;
+            continue;
+        }
         for ty in r[1]..r[3] {
             for t in r[0]..r[2] {
                 let slot = &mut cursor[ty as usize * tx + t as usize];
