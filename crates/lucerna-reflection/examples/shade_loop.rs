@@ -6,7 +6,8 @@
 //! perf stat -e task-clock target/release/examples/shade_loop x4 8 reflect 1000
 //! ```
 //!
-//! Arguments: `scalar` (`shade`, one point per call) or `x4` (`shade_x4`),
+//! Arguments: `scalar` (`shade`, one point per call), `x4` (`shade_x4`) or
+//! `x8` (`shade_x8`, two of the bench's quads per call),
 //! the number of lights (1–8), `reflect` or `halfway`, and the repetitions
 //! over the bench's 1024 points (the same sphere, lights and material as
 //! `benches/shade.rs`). CPU time / (repetitions · 1024) is the cost per point.
@@ -14,7 +15,7 @@
 use std::hint::black_box;
 
 use glam::Vec3;
-use lucerna_reflection::{Specular, shade, shade_x4};
+use lucerna_reflection::{Specular, shade, shade_x4, shade_x8};
 
 #[path = "../benches/support/workload.rs"]
 mod workload;
@@ -22,7 +23,7 @@ use workload::{EYE as eye, lights, material, quads, surface};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: shade_loop scalar|x4 LIGHTS reflect|halfway REPETITIONS";
+    let usage = "usage: shade_loop scalar|x4|x8 LIGHTS reflect|halfway REPETITIONS";
     let [_, path, count, mode, repetitions] = args.as_slice() else {
         eprintln!("{usage}");
         std::process::exit(2);
@@ -58,6 +59,19 @@ fn main() {
                 for &(position, normal) in &quads {
                     let c = shade_x4(&material, black_box(&lights), mode, position, normal, eye);
                     sum += c.lane(0) + c.lane(1) + c.lane(2) + c.lane(3);
+                }
+            }
+        }
+        "x8" => {
+            let quads = quads(&points);
+            for _ in 0..repetitions {
+                for pair in quads.chunks_exact(2) {
+                    let position = [pair[0].0, pair[1].0];
+                    let normal = [pair[0].1, pair[1].1];
+                    let c = shade_x8(&material, black_box(&lights), mode, position, normal, eye);
+                    for half in c {
+                        sum += half.lane(0) + half.lane(1) + half.lane(2) + half.lane(3);
+                    }
                 }
             }
         }

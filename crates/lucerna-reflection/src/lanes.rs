@@ -1,7 +1,8 @@
 //! Lanes: the model is written once, generic over [`Lanes`], and evaluated
-//! either on one `f32` (the scalar [`shade`](crate::shade)) or on four at
+//! either on one `f32` (the scalar [`shade`](crate::shade)), on four at
 //! once in a [`glam::Vec4`] (the 4-lane [`shade_x4`](crate::shade_x4), SSE2 on
-//! x86-64).
+//! x86-64) or on eight in two of them ([`Lanes8`], for
+//! [`shade_x8`](crate::shade_x8)).
 //!
 //! Every operation here is defined so that lane `i` of the 4-lane result is
 //! bit for bit the `f32` result for lane `i`'s inputs: `+ − × ÷ √` are
@@ -15,7 +16,7 @@ use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 use glam::{BVec4A, Vec3, Vec4};
 
-use crate::pow::{F64x4, pow, pow_wide};
+use crate::pow::{F64x4, pow_in_lobe_wide};
 
 /// Four 3-vectors in structure-of-arrays form: lane `i` is
 /// `(x[i], y[i], z[i])`.
@@ -139,8 +140,10 @@ pub(crate) trait Lanes:
     fn ge(self, other: Self) -> Self::Mask;
     /// `if mask { if_true } else { if_false }` per lane.
     fn select(mask: Self::Mask, if_true: Self, if_false: Self) -> Self;
-    /// [`pow`] per lane: `self^alpha` for `self` in (0, 1].
-    fn pow(self, alpha: f32) -> Self;
+    /// The specular power per lane: `pow(self, alpha)` bit for bit
+    /// where `self ∈ (zero_below(alpha), 1]` and `alpha > 0` (the lanes
+    /// the model keeps; see [`pow_in_lobe_wide`]), unspecified elsewhere.
+    fn lobe_pow(self, alpha: f32) -> Self;
 }
 
 impl Lanes for f32 {
@@ -187,8 +190,8 @@ impl Lanes for f32 {
         if mask { if_true } else { if_false }
     }
     #[inline]
-    fn pow(self, alpha: f32) -> Self {
-        pow(self, alpha)
+    fn lobe_pow(self, alpha: f32) -> Self {
+        pow_in_lobe_wide(f64::from(self), f64::from(alpha)) as f32
     }
 }
 
@@ -236,9 +239,153 @@ impl Lanes for Vec4 {
     fn select(mask: BVec4A, if_true: Self, if_false: Self) -> Self {
         Vec4::select(mask, if_true, if_false)
     }
+    #[inline(always)]
+    fn lobe_pow(self, alpha: f32) -> Self {
+        pow_in_lobe_wide(F64x4::from_vec4(self), f64::from(alpha)).to_vec4()
+    }
+}
+
+/// Eight `f32` lanes as two [`Vec4`]s (lanes `4h .. 4h + 4` in `.0[h]`):
+/// every operation is the [`Vec4`] one on each half, so lane `i` is bit for
+/// bit the `f32` result, and the two halves are independent chains the
+/// processor can overlap.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Lanes8(pub(crate) [Vec4; 2]);
+
+/// The truth values of [`Lanes8`], one [`BVec4A`] per half.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Mask8(pub(crate) [BVec4A; 2]);
+
+impl BitAnd for Mask8 {
+    type Output = Self;
     #[inline]
-    fn pow(self, alpha: f32) -> Self {
-        pow_wide(F64x4::from_vec4(self), f64::from(alpha)).to_vec4()
+    fn bitand(self, other: Self) -> Self {
+        Self([self.0[0] & other.0[0], self.0[1] & other.0[1]])
+    }
+}
+
+impl BitOr for Mask8 {
+    type Output = Self;
+    #[inline]
+    fn bitor(self, other: Self) -> Self {
+        Self([self.0[0] | other.0[0], self.0[1] | other.0[1]])
+    }
+}
+
+impl Not for Mask8 {
+    type Output = Self;
+    #[inline]
+    fn not(self) -> Self {
+        Self([!self.0[0], !self.0[1]])
+    }
+}
+
+impl Mask for Mask8 {
+    #[inline]
+    fn splat(v: bool) -> Self {
+        Self([BVec4A::splat(v); 2])
+    }
+    #[inline]
+    fn any(self) -> bool {
+        (self.0[0] | self.0[1]).any()
+    }
+}
+
+/// A binary operator on both halves.
+macro_rules! lanes8_op {
+    ($trait:ident, $method:ident, $op:tt) => {
+        impl $trait for Lanes8 {
+            type Output = Self;
+            #[inline]
+            fn $method(self, other: Self) -> Self {
+                Self([self.0[0] $op other.0[0], self.0[1] $op other.0[1]])
+            }
+        }
+    };
+}
+lanes8_op!(Add, add, +);
+lanes8_op!(Sub, sub, -);
+lanes8_op!(Mul, mul, *);
+lanes8_op!(Div, div, /);
+
+impl Neg for Lanes8 {
+    type Output = Self;
+    #[inline]
+    fn neg(self) -> Self {
+        Self([-self.0[0], -self.0[1]])
+    }
+}
+
+impl Lanes8 {
+    /// `f` of each half.
+    #[inline(always)]
+    fn map(self, f: impl Fn(Vec4) -> Vec4) -> Self {
+        Self([f(self.0[0]), f(self.0[1])])
+    }
+
+    /// `f` of each half's pair.
+    #[inline(always)]
+    fn zip(self, other: Self, f: impl Fn(Vec4, Vec4) -> Vec4) -> Self {
+        Self([f(self.0[0], other.0[0]), f(self.0[1], other.0[1])])
+    }
+
+    /// `f` of each half's pair, a mask.
+    #[inline(always)]
+    fn compare(self, other: Self, f: impl Fn(Vec4, Vec4) -> BVec4A) -> Mask8 {
+        Mask8([f(self.0[0], other.0[0]), f(self.0[1], other.0[1])])
+    }
+}
+
+impl Lanes for Lanes8 {
+    type Mask = Mask8;
+
+    #[inline]
+    fn splat(v: f32) -> Self {
+        Self([Vec4::splat(v); 2])
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        self.map(<Vec4 as Lanes>::sqrt)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        self.map(<Vec4 as Lanes>::abs)
+    }
+    #[inline]
+    fn min(self, other: Self) -> Self {
+        self.zip(other, <Vec4 as Lanes>::min)
+    }
+    #[inline]
+    fn max(self, other: Self) -> Self {
+        self.zip(other, <Vec4 as Lanes>::max)
+    }
+    #[inline]
+    fn lt(self, other: Self) -> Mask8 {
+        self.compare(other, <Vec4 as Lanes>::lt)
+    }
+    #[inline]
+    fn le(self, other: Self) -> Mask8 {
+        self.compare(other, <Vec4 as Lanes>::le)
+    }
+    #[inline]
+    fn gt(self, other: Self) -> Mask8 {
+        self.compare(other, <Vec4 as Lanes>::gt)
+    }
+    #[inline]
+    fn ge(self, other: Self) -> Mask8 {
+        self.compare(other, <Vec4 as Lanes>::ge)
+    }
+    #[inline]
+    fn select(mask: Mask8, if_true: Self, if_false: Self) -> Self {
+        Self([
+            Vec4::select(mask.0[0], if_true.0[0], if_false.0[0]),
+            Vec4::select(mask.0[1], if_true.0[1], if_false.0[1]),
+        ])
+    }
+    #[inline(always)]
+    fn lobe_pow(self, alpha: f32) -> Self {
+        let [a, b] = self.0;
+        Self([a.lobe_pow(alpha), b.lobe_pow(alpha)])
     }
 }
 
@@ -376,6 +523,29 @@ impl From<V3<Vec4>> for Vec3x4 {
             y: v.y,
             z: v.z,
         }
+    }
+}
+
+impl From<[Vec3x4; 2]> for V3<Lanes8> {
+    #[inline]
+    fn from(v: [Vec3x4; 2]) -> Self {
+        Self {
+            x: Lanes8([v[0].x, v[1].x]),
+            y: Lanes8([v[0].y, v[1].y]),
+            z: Lanes8([v[0].z, v[1].z]),
+        }
+    }
+}
+
+impl From<V3<Lanes8>> for [Vec3x4; 2] {
+    #[inline]
+    fn from(v: V3<Lanes8>) -> Self {
+        let half = |h: usize| Vec3x4 {
+            x: v.x.0[h],
+            y: v.y.0[h],
+            z: v.z.0[h],
+        };
+        [half(0), half(1)]
     }
 }
 

@@ -35,7 +35,7 @@
 //! not spell out (emission and spot lights), plus glTF's optional light
 //! range (KHR_lights_punctual's recommended window, 0 at and beyond it).
 //!
-//! # Written once, for one point or four
+//! # Written once, for one point, four or eight
 //!
 //! The equation is written once, generic over a private lane type: `f32` for
 //! [`shade`] / [`shade_terms`] and a [`glam::Vec4`] (SSE2 on x86-64) for
@@ -45,6 +45,10 @@
 //! `shade_x4` equals `shade` of lane `i` **bit for bit**, for every input.
 //! The 4-lane form pays off where the four points are neighbours (a pixel
 //! quad): their lanes mostly agree on which lights and lobes they see.
+//! [`shade_x8`] evaluates eight points (two [`Vec3x4`]s, e.g. a run of eight
+//! pixels) through the same code on a pair of `Vec4`s per value, with the
+//! same guarantee: the per-light set-up is shared by eight lanes and the two
+//! halves are independent chains the processor overlaps.
 //!
 //! # The specular power
 //!
@@ -168,4 +172,4 @@ pub use error::ReflectionError;
 pub use lanes::Vec3x4;
 pub use light::{Attenuation, Light, LightKind};
 pub use material::Material;
-pub use shade::{ShadeTerms, Specular, shade, shade_terms, shade_terms_x4, shade_x4};
+pub use shade::{ShadeTerms, Specular, shade, shade_terms, shade_terms_x4, shade_x4, shade_x8};

@@ -10,6 +10,11 @@
 //! Only IEEE `+ − × ÷`, bit operations and exact conversions are used, so the
 //! result is the same on every platform, for every lane and every run.
 //!
+//! The model calls [`pow_in_lobe_wide`]: the same evaluation without the
+//! clamps that only matter outside the lobe's domain `(zero_below(α), 1]`
+//! (where the model discards the lanes), so bit for bit the full-domain
+//! `pow` there; the tests check both.
+//!
 //! # Accuracy
 //!
 //! The `f64` evaluation is good to about 1e-10 relative over the model's
@@ -297,6 +302,11 @@ const SHIFT: f64 = 211_106_232_532_992.0;
 /// positive value for smaller α; the model never passes 0), and results
 /// beyond `2^128` are `+inf` (so are those for an infinite or NaN `x` with
 /// `α > 0`).
+///
+/// The model itself calls [`pow_in_lobe_wide`], which equals this on the
+/// lobe's domain; this full-domain form is the reference the tests hold it
+/// to.
+#[cfg(test)]
 #[inline]
 pub(crate) fn pow(x: f32, alpha: f32) -> f32 {
     pow_wide(f64::from(x), f64::from(alpha)) as f32
@@ -332,8 +342,30 @@ pub(crate) fn zero_below(alpha: f32) -> f32 {
 /// 2e-11 relative); `2^y = 2^(m/32) · e^t` with `m` the integer nearest
 /// `32y`, `2^(m/32)` from [`EXP2_TABLE`] and `|t| ≤ ln 2/64` (Taylor to t⁴
 /// leaves 2e-12). Polynomials by Estrin's scheme (short dependency chains).
-#[inline]
+#[cfg(test)]
+#[inline(always)]
 pub(crate) fn pow_wide<W: Wide>(x: W, alpha: f64) -> W {
+    pow_core::<W, true>(x, alpha)
+}
+
+/// [`pow_wide`] for the specular lobe: bit for bit the same result where
+/// `x ∈ (zero_below(α), 1]` and `α > 0` (the only lanes the model keeps);
+/// other lanes are unspecified (finite or not; never a panic).
+///
+/// Why it holds: there the computed `y = α·log2 x` lies in `[−151, 0]`:
+/// `y ≤ 0` as `x ≤ 1`, and `y > −150.4 − 1e-7` because `x` is above the
+/// largest `f32` `c` with `α·log2 c ≤ −150.4` (and above 0 with
+/// `|α·log2 x| ≤ 149·α < 150` where [`zero_below`] is 0, α < 1.004), with
+/// `y` good to 1e-10 relative. On `[−151, 129]` the clamp of [`pow_wide`] is
+/// the identity and its overflow select never fires, so both are skipped.
+#[inline(always)]
+pub(crate) fn pow_in_lobe_wide<W: Wide>(x: W, alpha: f64) -> W {
+    pow_core::<W, false>(x, alpha)
+}
+
+/// [`pow_wide`] (`FULL_DOMAIN`) or [`pow_in_lobe_wide`]: one evaluation.
+#[inline(always)]
+fn pow_core<W: Wide, const FULL_DOMAIN: bool>(x: W, alpha: f64) -> W {
     let splat = W::splat;
     let bits = x.to_bits();
     let offset = W::map_bits(bits, |b| b.wrapping_sub(SQRT_HALF_BITS));
@@ -356,7 +388,11 @@ pub(crate) fn pow_wide<W: Wide>(x: W, alpha: f64) -> W {
     let y = splat(alpha) * log2_x;
     // Clamped into [−151, 129] (NaN to −151) so the bits below stay valid;
     // the clamped lanes are replaced at the end.
-    let clamped = y.min(129.0).max(-151.0);
+    let clamped = if FULL_DOMAIN {
+        y.min(129.0).max(-151.0)
+    } else {
+        y
+    };
     let shifted = clamped + splat(SHIFT);
     let t = (clamped - (shifted - splat(SHIFT))) * splat(LN_2);
     let scale = W::from_bits(W::map_bits(shifted.to_bits(), |m| {
@@ -366,7 +402,11 @@ pub(crate) fn pow_wide<W: Wide>(x: W, alpha: f64) -> W {
     let exp_t = (splat(1.0) + t)
         + t2 * ((splat(1.0 / 2.0) + t * splat(1.0 / 6.0)) + t2 * splat(1.0 / 24.0));
     let power = exp_t * scale;
-    let power = y.select_gt(128.0, splat(f64::INFINITY), power);
+    let power = if FULL_DOMAIN {
+        y.select_gt(128.0, splat(f64::INFINITY), power)
+    } else {
+        power
+    };
     y.select_ge(-150.0, power, splat(0.0))
 }
 
@@ -494,6 +534,61 @@ mod tests {
         let alpha = 64.0f32;
         let too_high = (-148.5f64 / 64.0).exp2() as f32;
         assert!(pow(too_high, alpha) > 0.0);
+    }
+
+    /// The lobe's power is [`pow`]'s, bit for bit, on its whole domain
+    /// `(zero_below(α), 1]` (from just above the cutoff up to 1, for α from
+    /// 0.1 to `f32::MAX`), one lane and four; and out of that domain (a huge
+    /// `x`, where `pow` clamps) it differs, so the check can fail.
+    #[test]
+    fn the_lobe_power_is_pow_on_its_domain() {
+        let mut alphas: Vec<f32> = (0..=120)
+            .map(|i| 10f32.powf(-1.0 + 0.05 * i as f32))
+            .collect();
+        alphas.extend([1.0, 1.003, 1.004, 2.0, 7.5, 64.0, 1e4, 1e6, f32::MAX]);
+        let lobe = |x: f32, alpha: f32| pow_in_lobe_wide(f64::from(x), f64::from(alpha)) as f32;
+        let mut checked = 0u32;
+        for &alpha in &alphas {
+            let cutoff = zero_below(alpha);
+            let mut xs = Vec::new();
+            let mut x = cutoff;
+            for _ in 0..200 {
+                x = x.next_up();
+                xs.push(x);
+            }
+            xs.extend((1..=400).map(|i| cutoff + (1.0 - cutoff) * i as f32 / 400.0));
+            xs.extend([
+                f32::from_bits(1),
+                f32::MIN_POSITIVE,
+                1.0f32.next_down(),
+                1.0,
+            ]);
+            xs.retain(|&x| x > cutoff && x <= 1.0);
+            for chunk in xs.chunks_exact(4) {
+                let four =
+                    pow_in_lobe_wide(F64x4::from_vec4(Vec4::from_slice(chunk)), f64::from(alpha))
+                        .to_vec4();
+                for (i, &x) in chunk.iter().enumerate() {
+                    assert_eq!(four[i].to_bits(), pow(x, alpha).to_bits(), "{x}^{alpha}");
+                }
+            }
+            for &x in &xs {
+                assert_eq!(
+                    lobe(x, alpha).to_bits(),
+                    pow(x, alpha).to_bits(),
+                    "{x}^{alpha}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 50_000, "{checked}");
+        // Negative test: far above the domain (x > 1, where `pow` clamps
+        // and saturates to +inf) the lobe's power differs, so the check
+        // above can fail.
+        for x in [1e12f32, 1e30] {
+            assert_eq!(pow(x, 100.0), f32::INFINITY);
+            assert_ne!(lobe(x, 100.0).to_bits(), pow(x, 100.0).to_bits(), "{x}");
+        }
     }
 
     #[test]

@@ -1,10 +1,10 @@
-//! [`shade`] and [`shade_x4`]: the reflection model evaluated at one surface
-//! point or at four. This file (`evaluate`) is the only place the equation is
+//! [`shade`], [`shade_x4`] and [`shade_x8`]: the reflection model evaluated
+//! at one surface point, at four or at eight. This file (`evaluate`) is the only place the equation is
 //! written; [`crate::lanes`] holds the lane types it is generic over.
 
 use glam::{Vec3, Vec4};
 
-use crate::lanes::{Lanes, Mask, V3, Vec3x4, unit_and_length};
+use crate::lanes::{Lanes, Lanes8, Mask, V3, Vec3x4, unit_and_length};
 use crate::light::Light;
 use crate::material::Material;
 
@@ -122,6 +122,39 @@ pub fn shade_x4(
     eye: Vec3,
 ) -> Vec3x4 {
     evaluate::<Vec4>(
+        material,
+        lights,
+        specular,
+        position.into(),
+        normal.into(),
+        eye,
+    )
+    .total()
+    .into()
+}
+
+/// [`shade`] for eight surface points at once, as two [`Vec3x4`]s: lane
+/// `j` of half `h` of the result equals
+/// `shade(material, lights, specular, position[h].lane(j), normal[h].lane(j), eye)`
+/// bit for bit, for every input (NaN normals included).
+///
+/// The same generic evaluation as [`shade_x4`] on eight lanes (two
+/// [`glam::Vec4`]s per value): a branch is skipped only when none of the
+/// eight lanes needs it, and the per-light set-up is shared by all eight.
+/// The two halves are independent chains of operations, which a processor
+/// overlaps better than two calls of [`shade_x4`] one after the other.
+/// Never allocates; never NaN for finite arguments.
+#[must_use]
+#[inline]
+pub fn shade_x8(
+    material: &Material,
+    lights: &[Light],
+    specular: Specular,
+    position: [Vec3x4; 2],
+    normal: [Vec3x4; 2],
+    eye: Vec3,
+) -> [Vec3x4; 2] {
+    evaluate::<Lanes8>(
         material,
         lights,
         specular,
@@ -270,7 +303,7 @@ fn evaluate<L: Lanes>(
         } else {
             let inside = cosine.gt(L::splat(material.lobe_cutoff()));
             if inside.any() {
-                L::select(inside, cosine.min(L::splat(1.0)).pow(alpha), zero)
+                L::select(inside, cosine.min(L::splat(1.0)).lobe_pow(alpha), zero)
             } else {
                 zero
             }
@@ -647,6 +680,72 @@ mod tests {
                 bits(four.lane(0)),
                 "lanes are independent"
             );
+        }
+    }
+    /// Eight points in one [`shade_x8`] give what eight [`shade`] calls
+    /// give, bit for bit, for points that take different branches (facing
+    /// away, zero normal, outside and inside the lobe); and the comparison
+    /// sees a broken variant that hands the halves back swapped, and a 1e-5
+    /// change of one lane's normal (in that lane only).
+    #[test]
+    fn shade_x8_matches_eight_calls_and_the_check_is_sharp() {
+        let m = material(40.0);
+        let lights = [
+            lamp(
+                Vec3::new(0.5, 2.0, 0.3),
+                Attenuation::new(1.0, 0.09, 0.032).unwrap(),
+            ),
+            lamp(Vec3::new(-3.0, 1.0, 0.0), Attenuation::NONE),
+        ];
+        let eye = Vec3::new(0.2, 3.0, 1.0);
+        let points = [
+            Vec3::ZERO,
+            Vec3::new(0.1, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 0.1),
+            Vec3::X,
+            Vec3::new(0.3, 0.1, -0.2),
+            Vec3::new(-0.5, 0.0, 0.4),
+            Vec3::new(0.2, 0.2, 0.2),
+            Vec3::new(-1.0, 0.5, 0.0),
+        ];
+        let normals = [
+            Vec3::Y,
+            Vec3::new(0.6, 0.8, 0.0),
+            Vec3::NEG_Y,
+            Vec3::ZERO,
+            Vec3::new(0.0, 0.8, 0.6),
+            Vec3::new(-0.6, 0.0, 0.8),
+            Vec3::new(0.0, 0.6, -0.8),
+            Vec3::X,
+        ];
+        let halves = |v: [Vec3; 8]| {
+            [
+                Vec3x4::from_array([v[0], v[1], v[2], v[3]]),
+                Vec3x4::from_array([v[4], v[5], v[6], v[7]]),
+            ]
+        };
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        for mode in [Specular::Reflect, Specular::Halfway] {
+            let lanes = |normals: [Vec3; 8]| {
+                shade_x8(&m, &lights, mode, halves(points), halves(normals), eye)
+            };
+            let eight = lanes(normals);
+            let expected: Vec<_> = (0..8)
+                .map(|i| bits(shade(&m, &lights, mode, points[i], normals[i], eye)))
+                .collect();
+            let got =
+                |v: [Vec3x4; 2]| -> Vec<_> { (0..8).map(|i| bits(v[i / 4].lane(i % 4))).collect() };
+            assert_eq!(got(eight), expected, "{mode:?}");
+            // The broken variant: halves swapped.
+            assert_ne!(got([eight[1], eight[0]]), expected, "{mode:?}");
+            // Lane 4's normal 1e-5 off in z changes its bits only.
+            let mut nudged = normals;
+            nudged[4].z += 1e-5;
+            let moved = got(lanes(nudged));
+            assert_ne!(moved[4], expected[4], "{mode:?}");
+            for i in (0..8).filter(|&i| i != 4) {
+                assert_eq!(moved[i], expected[i], "{mode:?}: lanes are independent");
+            }
         }
     }
 }

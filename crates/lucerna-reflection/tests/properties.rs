@@ -3,7 +3,7 @@
 use glam::{Quat, Vec3};
 use lucerna_reflection::{
     Attenuation, Light, LightKind, Material, Specular, Vec3x4, shade, shade_terms, shade_terms_x4,
-    shade_x4,
+    shade_x4, shade_x8,
 };
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
@@ -352,6 +352,52 @@ proptest! {
             ] {
                 prop_assert_eq!(bits(a), bits(b), "lane {}: {:?} vs {:?}", i, four_terms[i], terms);
             }
+        }
+    }
+    /// The 8-lane model is the scalar one, bit for bit, lane by lane: eight
+    /// different points and normals (zero, NaN and facing-away normals, a
+    /// light on one of the points, the eye on one of them) against 1–8 mixed
+    /// lights, so that lanes of the two halves take different branches.
+    #[test]
+    fn shade_x8_equals_shade_bit_for_bit_in_every_lane(
+        ka in color(1.0), kd in color(1.0), ks in color(1.0), emission in color(0.2),
+        alpha in prop::sample::select(vec![0.0f32, 1.0, 7.5, 64.0, 1e4]),
+        no_specular in prop::bool::weighted(0.15),
+        lights in prop::collection::vec(light(), 1..=8),
+        mode in mode(),
+        points in prop::array::uniform8(point(3.0)),
+        normals in prop::array::uniform8((unit(), 0u8..8)),
+        eye in point(6.0),
+        placements in prop::collection::vec(0u8..24, 8),
+        eye_on in 0usize..10,
+    ) {
+        let ks = if no_specular { Vec3::ZERO } else { ks };
+        let m = Material::new(ka, kd, ks, alpha, emission).unwrap();
+        let normals: [Vec3; 8] = std::array::from_fn(|i| match normals[i] {
+            (_, 0) => Vec3::ZERO,
+            (_, 1) => Vec3::NAN,
+            (n, 2) => -n,
+            (n, _) => n,
+        });
+        let lights: Vec<Light> = lights
+            .into_iter()
+            .zip(&placements)
+            .map(|(l, &p)| {
+                let i = usize::from(p % 8);
+                placed(l, points[i], normals[i].normalize_or(Vec3::Y), p / 8)
+            })
+            .collect();
+        let eye = if eye_on < 8 { points[eye_on] } else { eye };
+        let halves = |v: [Vec3; 8]| [
+            Vec3x4::from_array([v[0], v[1], v[2], v[3]]),
+            Vec3x4::from_array([v[4], v[5], v[6], v[7]]),
+        ];
+        let eight = shade_x8(&m, &lights, mode, halves(points), halves(normals), eye);
+        for i in 0..8 {
+            let one = shade(&m, &lights, mode, points[i], normals[i], eye);
+            let lane = eight[i / 4].lane(i % 4);
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            prop_assert_eq!(bits(lane), bits(one), "lane {}: {} vs {}", i, lane, one);
         }
     }
 }
