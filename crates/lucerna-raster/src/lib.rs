@@ -30,7 +30,12 @@
 //!   `-w <= z <= w`, depth `= z / w * 0.5 + 0.5`. [`ClipDepth::ZeroToOne`]:
 //!   visible `0 <= z <= w`, depth `= z / w` (use with [`DepthTest::Greater`]
 //!   and `clear_depth = 0` for reversed-Z). Depth is interpolated linearly in
-//!   screen space and clamped to `[0, 1]`.
+//!   screen space and clamped to `[0, 1]`. Its plane is evaluated in `f32`
+//!   from a vertex whose depth is at most twice the triangle's smallest
+//!   (setup rotates the vertex order where needed), so the rounding error is
+//!   relative to the pixel's own depth, not to the largest vertex depth:
+//!   reversed-Z keeps its precision far away even on near-clipped triangles,
+//!   whose new vertices have depth 1.
 //! * **Clipping.** Triangles are clipped in homogeneous space against the
 //!   near and far planes (so triangles through or behind the eye are
 //!   correct), and against the guard band in x / y only when they reach
@@ -137,7 +142,7 @@ pub use setup::{GUARD_BAND_PX, MAX_TARGET_SIZE};
 pub use types::{
     ClipDepth, ClipVertex, CullMode, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader,
     FrontFace, Interpolation, ProvokingVertex, ROW_LANES, RasterConfig, Resolve, RowWeights,
-    Visible,
+    Visible, VisibleRow,
 };
 pub use varying::Varying;
 

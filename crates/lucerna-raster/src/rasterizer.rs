@@ -1,6 +1,6 @@
 //! [`Rasterizer`]: the draw calls, tile scheduling and per-tile passes.
 
-use glam::{Vec3, Vec4};
+use glam::{BVec4A, Vec4};
 use std::sync::Mutex;
 
 use rayon::prelude::*;
@@ -16,7 +16,7 @@ use crate::setup::{
 };
 use crate::types::{
     ClipVertex, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader, Interpolation,
-    ProvokingVertex, RasterConfig, Resolve, Visible,
+    ProvokingVertex, ROW_LANES, RasterConfig, Resolve, Visible, VisibleRow,
 };
 use crate::varying::Varying;
 
@@ -737,6 +737,14 @@ impl Rasterizer {
 }
 
 /// The resolve half of a deferred tile; returns the number of resolved pixels.
+///
+/// Each tile row goes to [`Resolve::resolve_row`] in aligned runs of 8
+/// pixels (runs with no covered pixel only get the background). A run whose
+/// covered pixels share one triangle (most runs of a larger triangle) gets
+/// its barycentrics four lanes per operation ([`Weights::barycentric8`], the
+/// same IEEE operations as [`Weights::barycentric`] per lane); a mixed run
+/// one lane at a time. Either way lane `k` carries the [`Visible`] the
+/// per-pixel reference gives.
 fn resolve_tile<P: Copy, R: Resolve<P>>(
     chunks: &[Chunk],
     refs: &[(u32, u32)],
@@ -750,77 +758,254 @@ fn resolve_tile<P: Copy, R: Resolve<P>>(
     rows: &mut [&mut [P]],
 ) -> u64 {
     let mut count = 0u64;
-    let mut last = NO_WINNER;
-    let mut cached: Option<(&Prim, Edges, Weights)> = None;
-    // The edge values of `cached` at (`next_x`, y): stepped along the row
-    // while the winner stays the same (exact integers, the same values as
-    // `Edges::at_pixel`).
-    let mut next_x;
-    let mut stepped = [0i64; 3];
+    let mut cache = WinnerCache {
+        chunks,
+        refs,
+        positions,
+        triangles,
+        id: NO_WINNER,
+        winner: None,
+    };
     for (r, row) in rows.iter_mut().enumerate() {
         let y = rect.y0 + r as u32;
-        next_x = u32::MAX;
-        let winners = &winner[r * TILE_W as usize..r * TILE_W as usize + row.len()];
-        for (g, (out, ws)) in row.chunks_mut(4).zip(winners.chunks(4)).enumerate() {
-            let x0 = rect.x0 + 4 * g as u32;
-            let mut lanes: [Option<Visible>; 4] = [None; 4];
+        let start = r * TILE_W as usize;
+        let winners = &winner[start..start + row.len()];
+        for (g, (out, ws)) in row
+            .chunks_mut(ROW_LANES)
+            .zip(winners.chunks(ROW_LANES))
+            .enumerate()
+        {
+            let mut mask = 0u8;
             for (k, &w) in ws.iter().enumerate() {
                 if w == NO_WINNER {
                     out[k] = background;
-                    continue;
-                }
-                if w != last || cached.is_none() {
-                    next_x = u32::MAX;
-                    let (ci, pi) = refs[w as usize];
-                    let chunk = &chunks[ci as usize];
-                    let p = &chunk.prims[pi as usize];
-                    let [a, b, c] = triangles[p.triangle as usize];
-                    let ws = [
-                        positions[a as usize].w,
-                        positions[b as usize].w,
-                        positions[c as usize].w,
-                    ];
-                    cached = Some((
-                        p,
-                        Edges::new(p, EdgeRule::TopLeft),
-                        Weights::new(p, &chunk.clips, ws),
-                    ));
-                    last = w;
-                }
-                let Some((p, edges, weights)) = &cached else {
-                    continue;
-                };
-                let x = x0 + k as u32;
-                let e = if x == next_x {
-                    stepped
                 } else {
-                    edges.at_pixel(x, y)
-                };
-                stepped = [0, 1, 2].map(|i| e[i] + (edges.a[i] << crate::setup::SUBPIXEL_BITS));
-                next_x = x + 1;
-                let b = weights.barycentric(&e, Interpolation::Perspective);
-                lanes[k] = Some(Visible {
-                    triangle: p.triangle,
-                    barycentric: Vec3::from_array(b),
-                    depth: match depth {
-                        Some(d) => {
-                            let stored = d[r * TILE_W as usize + (x - rect.x0) as usize];
-                            debug_assert_eq!(
-                                stored.to_bits(),
-                                crate::raster::depth_at(p, x, y).to_bits()
-                            );
-                            stored
-                        }
-                        None => crate::raster::depth_at(p, x, y),
-                    },
-                    front_facing: front_facing(p),
-                });
-                count += 1;
+                    mask |= 1 << k;
+                }
             }
-            if lanes.iter().any(Option::is_some) {
-                resolve.resolve_x4(x0, y, &lanes, out);
+            if mask == 0 {
+                continue;
             }
+            count += u64::from(mask.count_ones());
+            let first = ws[mask.trailing_zeros() as usize];
+            let x0 = rect.x0 + (g * ROW_LANES) as u32;
+            let idx = start + g * ROW_LANES;
+            let lane_depths = depth.map(|d| &d[idx..idx + ws.len()]);
+            let visible = if ws.iter().all(|&w| w == first || w == NO_WINNER) {
+                one_triangle_row(cache.get(first), mask, x0, y, lane_depths)
+            } else {
+                mixed_row(&mut cache, ws, mask, x0, y, lane_depths)
+            };
+            resolve.resolve_row(x0, y, &visible, out);
         }
     }
     count
+}
+
+/// The primitive that won a pixel, with what its barycentrics need.
+struct Winner<'a> {
+    prim: &'a Prim,
+    edges: Edges,
+    weights: Weights,
+}
+
+/// The [`Winner`] of the last id looked up (runs of pixels share one).
+struct WinnerCache<'a> {
+    chunks: &'a [Chunk],
+    refs: &'a [(u32, u32)],
+    positions: &'a [Vec4],
+    triangles: &'a [[u32; 3]],
+    id: u32,
+    winner: Option<Winner<'a>>,
+}
+
+impl<'a> WinnerCache<'a> {
+    #[inline(always)]
+    fn get(&mut self, id: u32) -> &Winner<'a> {
+        if id != self.id || self.winner.is_none() {
+            let (ci, pi) = self.refs[id as usize];
+            let chunk = &self.chunks[ci as usize];
+            let prim = &chunk.prims[pi as usize];
+            let [a, b, c] = self.triangles[prim.triangle as usize];
+            let original_w = [
+                self.positions[a as usize].w,
+                self.positions[b as usize].w,
+                self.positions[c as usize].w,
+            ];
+            self.id = id;
+            self.winner = Some(Winner {
+                prim,
+                edges: Edges::new(prim, EdgeRule::TopLeft),
+                weights: Weights::new(prim, &chunk.clips, original_w),
+            });
+        }
+        match &self.winner {
+            Some(w) => w,
+            None => unreachable!("set above"),
+        }
+    }
+}
+
+/// The depth of every lane of a run at `(x0, y)` from the tile's depth
+/// buffer (with depth writes on it holds each pixel's winner's depth, the
+/// same bits as `depth_at`): copied whole, so uncovered lanes hold the
+/// buffer's value there until the caller replaces them.
+#[inline(always)]
+fn buffered_depths(depths: &[f32]) -> [f32; ROW_LANES] {
+    let mut depth = [0.0f32; ROW_LANES];
+    depth[..depths.len()].copy_from_slice(depths);
+    depth
+}
+
+/// The edge values of lanes `k = 0..8`, `e0 + k·step` exactly, as `f32`
+/// (`[edge][half]`): four lanes per conversion when every covered lane's
+/// value fits an `i32` (`small`; wrapping `i32` stepping is exact there, and
+/// `i32 → f32` rounds as `i64 → f32` does), else one `i64` at a time. Lanes
+/// outside the triangle may be garbage; the caller replaces them.
+#[inline(always)]
+fn edge_lanes(e0: [i64; 3], step: [i64; 3], small: bool) -> [[Vec4; 2]; 3] {
+    let mut out = [[Vec4::ZERO; 2]; 3];
+    for (i, lanes) in out.iter_mut().enumerate() {
+        let mut f = [0.0f32; ROW_LANES];
+        if small {
+            let (e, s) = (e0[i] as i32, step[i] as i32);
+            for (k, v) in f.iter_mut().enumerate() {
+                *v = e.wrapping_add(s.wrapping_mul(k as i32)) as f32;
+            }
+        } else {
+            for (k, v) in f.iter_mut().enumerate() {
+                *v = (e0[i] + step[i] * k as i64) as f32;
+            }
+        }
+        *lanes = [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])];
+    }
+    out
+}
+
+/// A run whose covered lanes (`mask`, at least one) all belong to `winner`.
+#[inline(always)]
+fn one_triangle_row(
+    winner: &Winner<'_>,
+    mask: u8,
+    x0: u32,
+    y: u32,
+    depths: Option<&[f32]>,
+) -> VisibleRow {
+    let Winner {
+        prim,
+        edges,
+        weights,
+    } = winner;
+    let a = edges.a;
+    let bits = crate::setup::SUBPIXEL_BITS;
+    let step = [a[0] << bits, a[1] << bits, a[2] << bits];
+    let lanes = edge_lanes(edges.at_pixel(x0, y), step, edges.small);
+    let mut barycentric = weights.barycentric8(lanes, Interpolation::Perspective);
+    let mut depth = [0.0f32; ROW_LANES];
+    match depths {
+        Some(d) => depth = buffered_depths(d),
+        None => {
+            for (k, d) in depth.iter_mut().enumerate() {
+                if mask & (1 << k) != 0 {
+                    *d = crate::raster::depth_at(prim, x0 + k as u32, y);
+                }
+            }
+        }
+    }
+    #[cfg(debug_assertions)]
+    for (k, d) in depth.iter().enumerate() {
+        if mask & (1 << k) != 0 {
+            let expected = crate::raster::depth_at(prim, x0 + k as u32, y);
+            debug_assert_eq!(d.to_bits(), expected.to_bits());
+        }
+    }
+    if mask != 0xff {
+        // Uncovered lanes copy the first covered one.
+        let first = mask.trailing_zeros() as usize;
+        let (h, j) = (first / 4, first % 4);
+        for half in 0..2 {
+            let bits = (mask >> (4 * half)) & 0xf;
+            let keep = BVec4A::new(bits & 1 != 0, bits & 2 != 0, bits & 4 != 0, bits & 8 != 0);
+            for vertex in &mut barycentric {
+                let fill = Vec4::splat(vertex[h][j]);
+                vertex[half] = Vec4::select(keep, vertex[half], fill);
+            }
+        }
+        for k in 0..ROW_LANES {
+            if mask & (1 << k) == 0 {
+                depth[k] = depth[first];
+            }
+        }
+    }
+    VisibleRow {
+        mask,
+        one_triangle: true,
+        triangle: [prim.triangle; ROW_LANES],
+        barycentric,
+        depth,
+        front_facing: if front_facing(prim) { 0xff } else { 0 },
+    }
+}
+
+/// A run whose covered lanes (`mask`, at least one) belong to several
+/// triangles: one lane at a time.
+#[inline(always)]
+fn mixed_row(
+    cache: &mut WinnerCache<'_>,
+    winners: &[u32],
+    mask: u8,
+    x0: u32,
+    y: u32,
+    depths: Option<&[f32]>,
+) -> VisibleRow {
+    let mut triangle = [0u32; ROW_LANES];
+    let mut b = [[0.0f32; ROW_LANES]; 3];
+    let mut depth = depths.map_or([0.0; ROW_LANES], buffered_depths);
+    let mut front = 0u8;
+    for (k, &w) in winners.iter().enumerate() {
+        if w == NO_WINNER {
+            continue;
+        }
+        let Winner {
+            prim,
+            edges,
+            weights,
+        } = cache.get(w);
+        let x = x0 + k as u32;
+        let lane = weights.barycentric(&edges.at_pixel(x, y), Interpolation::Perspective);
+        for i in 0..3 {
+            b[i][k] = lane[i];
+        }
+        triangle[k] = prim.triangle;
+        let exact = || crate::raster::depth_at(prim, x, y);
+        if depths.is_none() {
+            depth[k] = exact();
+        }
+        debug_assert_eq!(depth[k].to_bits(), exact().to_bits());
+        front |= u8::from(front_facing(prim)) << k;
+    }
+    // Uncovered lanes copy the first covered one.
+    let first = mask.trailing_zeros() as usize;
+    for k in 0..ROW_LANES {
+        if mask & (1 << k) == 0 {
+            triangle[k] = triangle[first];
+            for lanes in &mut b {
+                lanes[k] = lanes[first];
+            }
+            depth[k] = depth[first];
+            front |= ((front >> first) & 1) << k;
+        }
+    }
+    VisibleRow {
+        mask,
+        one_triangle: false,
+        triangle,
+        barycentric: [
+            [Vec4::from_slice(&b[0][..4]), Vec4::from_slice(&b[0][4..])],
+            [Vec4::from_slice(&b[1][..4]), Vec4::from_slice(&b[1][4..])],
+            [Vec4::from_slice(&b[2][..4]), Vec4::from_slice(&b[2][4..])],
+        ],
+        depth,
+        front_facing: front,
+    }
 }

@@ -360,8 +360,75 @@ pub struct Visible {
     pub front_facing: bool,
 }
 
+/// Up to [`ROW_LANES`] horizontally adjacent pixels of a deferred resolve in
+/// structure-of-arrays form: lane `k` is pixel `(x + k, y)` of
+/// [`Resolve::resolve_row`], with `x` a multiple of 8.
+///
+/// Only the lanes set in [`mask`](Self::mask) are covered; every other lane
+/// holds a copy of some covered lane's values (so all lanes are finite,
+/// valid barycentrics of a real triangle, and a lane-parallel consumer may
+/// compute them and drop the result). Lane `k` in `mask` is bit for bit the
+/// [`Visible`] that [`visible`](Self::visible) returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VisibleRow {
+    /// Bit `k` set: lane `k` is covered (has a nearest triangle).
+    pub mask: u8,
+    /// Whether every covered lane has the same primitive, so every lane,
+    /// covered or not, holds its triangle and facing. `false` does not mean
+    /// the triangles differ: the pieces of a clipped triangle are separate
+    /// primitives.
+    pub one_triangle: bool,
+    /// [`Visible::triangle`] per lane.
+    pub triangle: [u32; ROW_LANES],
+    /// [`Visible::barycentric`] per lane, four lanes per [`Vec4`]:
+    /// `barycentric[i][k / 4][k % 4]` is the weight of vertex `i` at lane
+    /// `k` (the layout of [`RowWeights`]).
+    pub barycentric: RowWeights,
+    /// [`Visible::depth`] per lane.
+    pub depth: [f32; ROW_LANES],
+    /// Bit `k` set: lane `k`'s triangle faces the viewer
+    /// ([`Visible::front_facing`]).
+    pub front_facing: u8,
+}
+
+impl VisibleRow {
+    /// Lane `k` as a [`Visible`].
+    ///
+    /// # Panics
+    /// If `k >= ROW_LANES`.
+    #[inline(always)]
+    pub fn visible(&self, k: usize) -> Visible {
+        let (h, j) = (k / 4, k % 4);
+        let b = &self.barycentric;
+        Visible {
+            triangle: self.triangle[k],
+            barycentric: Vec3::new(b[0][h][j], b[1][h][j], b[2][h][j]),
+            depth: self.depth[k],
+            front_facing: self.front_facing & (1 << k) != 0,
+        }
+    }
+
+    /// Lanes `4h .. 4h + 4` (`h` is 0 or 1) as the groups of
+    /// [`Resolve::resolve_x4`]: `Some` exactly for the covered lanes.
+    ///
+    /// # Panics
+    /// If `h > 1`.
+    #[inline(always)]
+    pub fn quad(&self, h: usize) -> [Option<Visible>; 4] {
+        let mut lanes = [None; 4];
+        for (j, lane) in lanes.iter_mut().enumerate() {
+            let k = 4 * h + j;
+            if self.mask & (1 << k) != 0 {
+                *lane = Some(self.visible(k));
+            }
+        }
+        lanes
+    }
+}
+
 /// The resolve stage of [`Rasterizer::draw_deferred_x4`](crate::Rasterizer::draw_deferred_x4):
-/// one pixel from its nearest triangle, and optionally four at once.
+/// one pixel from its nearest triangle, and optionally four or eight at
+/// once.
 pub trait Resolve<P>: Sync {
     /// The pixel `(x, y)` from its nearest triangle.
     fn resolve(&self, x: u32, y: u32, visible: &Visible) -> P;
@@ -378,6 +445,33 @@ pub trait Resolve<P>: Sync {
             if let Some(v) = &visible[k] {
                 *slot = self.resolve(x + k as u32, y, v);
             }
+        }
+    }
+
+    /// Eight horizontally adjacent pixels `(x + k, y)`, `k < 8`, `x` a
+    /// multiple of 8, with at least one covered lane: writes `out[k]` for
+    /// every lane in `row.mask` and leaves the others alone (the rasterizer
+    /// has written the background there). `out` may be shorter than 8 at
+    /// the right edge of the target; it covers every covered lane.
+    ///
+    /// This is what the rasterizer calls. The default hands each half with
+    /// a covered lane to [`resolve_x4`](Self::resolve_x4) (left half first,
+    /// `out` cut to at most 4 pixels): the calls the four-pixel groups have
+    /// always had. An override must give the same pixels as `resolve` per
+    /// lane (it exists to skip the conversion to [`Visible`]s and work on
+    /// all lanes at once).
+    #[inline(always)]
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [P]) {
+        for h in 0..2 {
+            if (row.mask >> (4 * h)) & 0xf == 0 {
+                continue;
+            }
+            let start = 4 * h;
+            let end = (start + 4).min(out.len());
+            if start >= end {
+                break;
+            }
+            self.resolve_x4(x + start as u32, y, &row.quad(h), &mut out[start..end]);
         }
     }
 }

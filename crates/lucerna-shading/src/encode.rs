@@ -40,7 +40,7 @@ impl Encoding {
     pub fn encode_rgba8(self, color: Vec3) -> [u8; 4] {
         match self {
             Encoding::Srgb => [srgb8(color.x), srgb8(color.y), srgb8(color.z), 255],
-            Encoding::Linear => [linear8(color.x), linear8(color.y), linear8(color.z), 255],
+            Encoding::Linear => linear_rgba8(color),
         }
     }
 
@@ -146,6 +146,16 @@ pub fn srgb8_reference(c: f32) -> u8 {
 pub fn linear8(c: f32) -> u8 {
     // `as u8` saturates and maps NaN to 0; +0.5 then truncation rounds half up.
     (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+}
+
+/// The opaque RGBA8 pixel of one linear colour, [`linear8`] per channel:
+/// the three channels as lanes of one [`linear8_x4`] (the same codes, a
+/// third of the instructions of three scalar conversions, each of which
+/// clamps twice: once in [`linear8`], once in the saturating `as u8`).
+#[inline(always)]
+fn linear_rgba8(color: Vec3) -> [u8; 4] {
+    let [r, g, b, _] = linear8_x4(color.extend(0.0));
+    (r | (g << 8) | (b << 16) | 0xff00_0000).to_le_bytes()
 }
 
 /// Opaque RGBA8 pixels of four linear colours in lanes, [`linear8`] per
@@ -359,6 +369,9 @@ mod tests {
                 });
                 for k in 0..8 {
                     let one = encoding.encode_rgba8(Vec3::new(rgb[0][k], rgb[1][k], rgb[2][k]));
+                    // The one-pixel encoder against the scalar one per channel.
+                    let scalar = rgb.map(|c| encoding.encode8(c[k]));
+                    assert_eq!(one, [scalar[0], scalar[1], scalar[2], 255], "{encoding}");
                     assert_eq!(
                         lanes[k],
                         one,

@@ -13,11 +13,14 @@ use crate::Encoding;
 /// all run inside the rasterizer's tile loop, so their time is part of
 /// `raster_ms`. `shade_ms` is the lighting that runs as a separate pass
 /// (Gouraud's per-vertex lighting, adaptive's vertex lighting and
-/// per-triangle decisions); it is 0 for flat and Phong.
+/// per-triangle decisions); it is 0 for flat and Phong. Gouraud transforms
+/// and lights each vertex in one fused pass, counted in `shade_ms` (its
+/// `vertex_ms` is only the merging of the objects' triangle lists).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StageTimings {
     /// Vertex stage: world positions and normals, clip-space positions,
-    /// merging all objects into one triangle list.
+    /// merging all objects into one triangle list (Gouraud: the merging
+    /// only; its vertex transforms are in `shade_ms`).
     pub vertex_ms: f64,
     /// The draw call: binning, rasterization, depth test and the fused
     /// fragment stage (see the type's docs).

@@ -4,12 +4,14 @@
 //! Every frame: (1) the vertex stage merges all objects into one vertex and
 //! triangle list in world space (positions by `world_from_object`, normals
 //! by its inverse transpose) with clip-space positions, in parallel in fixed
-//! chunks; (2) one draw call renders it. Flat lights each face the first time
-//! one of its fragments is shaded (an atomic per face caches the result, so
-//! a face is lit at most once and faces that produce no fragment are never
-//! lit); Gouraud lights each (shared, welded) vertex once in a parallel pass
-//! and interpolates the clamped colour; Phong uses the rasterizer's deferred
-//! mode, so every visible pixel is lit exactly once.
+//! chunks, materialising only what the method reads; (2) one draw call
+//! renders it. Flat lights each face the first time one of its fragments is
+//! shaded (an atomic per face caches the result, so a face is lit at most
+//! once and faces that produce no fragment are never lit); Gouraud
+//! transforms and lights each (shared, welded) vertex once in one fused
+//! parallel pass straight into the rasterizer's vertices and interpolates
+//! the clamped colour; Phong uses the rasterizer's deferred mode, so every
+//! visible pixel is lit exactly once.
 
 use std::borrow::Cow;
 use std::sync::OnceLock;
@@ -20,9 +22,9 @@ use glam::{BVec4A, Mat3, Mat4, Vec3, Vec4};
 use lucerna_mesh::{Aabb, Weighting};
 use lucerna_raster::{
     Buffer2d, ClipVertex, Fragment, FragmentRow, FragmentShader, Interpolation, ROW_LANES,
-    RasterConfig, Rasterizer, Resolve, RowWeights, Visible,
+    RasterConfig, Rasterizer, Resolve, RowWeights, Visible, VisibleRow,
 };
-use lucerna_reflection::{Light, Material, Specular, Vec3x4, shade, shade_x4};
+use lucerna_reflection::{Light, Material, Specular, Vec3x4, shade, shade_x4, shade_x8};
 use rayon::prelude::*;
 
 use crate::{Camera, Encoding, FlatNormal, Frame, Method, RenderOptions, Scene, StageTimings};
@@ -201,7 +203,13 @@ fn render_with(
     let camera = scene_camera(scene, width as f32 / height as f32);
 
     let start = Instant::now();
-    let geometry = Geometry::build(scene, &camera, width as f32 / height as f32);
+    let aspect = width as f32 / height as f32;
+    let geometry = match options.method {
+        // Gouraud computes its vertices in one fused pass.
+        Method::Gouraud => Geometry::sources(scene, &camera, aspect),
+        Method::Flat => Geometry::for_flat(scene, &camera, aspect),
+        Method::Phong | Method::Adaptive => Geometry::build(scene, &camera, aspect),
+    };
     timings.vertex_ms = ms_since(start);
 
     let context = ShadeContext {
@@ -431,6 +439,41 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
     }
 }
 
+/// Gouraud's two-sided fragment stage: the vertices carry the front and the
+/// back colour, and each triangle interpolates the one of its facing. Rows
+/// pick the side once and interpolate only its three channels (the
+/// per-fragment path gets both interpolated from the rasterizer: the same
+/// operations per channel, so the same bits).
+struct TwoSidedGouraudShader<'s, S>(&'s S);
+
+impl<S: PixelSink> FragmentShader<(Vec3, Vec3), S::Pixel> for TwoSidedGouraudShader<'_, S> {
+    #[inline(always)]
+    fn shade(&self, fragment: &Fragment<(Vec3, Vec3)>) -> Option<S::Pixel> {
+        let (front, back) = fragment.varying;
+        Some(
+            self.0
+                .pixel(if fragment.front_facing { front } else { back }),
+        )
+    }
+
+    #[inline(always)]
+    fn shade_row(&self, row: &FragmentRow<(Vec3, Vec3)>, out: &mut [S::Pixel]) -> u8 {
+        let Some((v, w)) = row.interpolation() else {
+            let (front, back) = row.varying(0);
+            let pixel = self.0.pixel(if row.front_facing { front } else { back });
+            return store_lanes(row.mask, &[pixel; ROW_LANES], out);
+        };
+        let side = |(front, back): (Vec3, Vec3)| if row.front_facing { front } else { back };
+        let v = [side(v[0]), side(v[1]), side(v[2])];
+        let lo = self.0.pixels_x4(interpolate_x4(&v, w, 0));
+        let hi = self.0.pixels_x4(interpolate_x4(&v, w, 1));
+        let mut pixels = [lo[0]; ROW_LANES];
+        pixels[..4].copy_from_slice(&lo);
+        pixels[4..].copy_from_slice(&hi);
+        store_lanes(row.mask, &pixels, out)
+    }
+}
+
 /// Lanes `4h .. 4h + 4` of a Gouraud row: `Vec3::weighted_sum` per lane,
 /// channel by channel (the same operations in the same order, so the same
 /// bits).
@@ -512,19 +555,181 @@ impl<S: PixelSink> Resolve<S::Pixel> for PhongResolve<'_, '_, '_, S> {
     /// [`resolve`](Self::resolve) lane by lane.
     #[inline(always)]
     fn resolve_x4(&self, x: u32, y: u32, visible: &[Option<Visible>; 4], out: &mut [S::Pixel]) {
-        let Some(lit) = self.context.shade_lanes_x4(visible) else {
+        let Some(quad) = Quad::from_visible(visible, self.context.two_sided) else {
+            return;
+        };
+        let mask = visible
+            .iter()
+            .enumerate()
+            .fold(0u8, |m, (k, v)| m | (u8::from(v.is_some()) << k));
+        self.resolve_quad(x, y, &quad, mask, |k| visible[k], out);
+    }
+
+    /// The rasterizer's eight-pixel runs, straight from their lanes: each
+    /// half with a covered pixel as a [`Quad`] (no [`Visible`] per pixel),
+    /// the same pixels as [`resolve_x4`](Self::resolve_x4) of that half.
+    #[inline(always)]
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
+        let two_sided = self.context.two_sided;
+        if row.mask & 0xf != 0
+            && row.mask >> 4 != 0
+            && let Some(out) = out.get_mut(..ROW_LANES)
+        {
+            // Both halves covered: one eight-lane evaluation when they share
+            // a material (always, on one triangle).
+            let quads = [
+                Quad::from_row(row, 0, two_sided),
+                Quad::from_row(row, 1, two_sided),
+            ];
+            if let Some(lit) = self.context.shade_lanes_x8(&quads, row.one_triangle) {
+                for (h, lit) in lit.into_iter().enumerate() {
+                    let pixels = self.sink.pixels_x4(lit);
+                    let out = &mut out[4 * h..4 * h + 4];
+                    if row.mask == 0xff {
+                        out.copy_from_slice(&pixels);
+                        continue;
+                    }
+                    for (j, slot) in out.iter_mut().enumerate() {
+                        if row.mask & (1 << (4 * h + j)) != 0 {
+                            *slot = pixels[j];
+                        }
+                    }
+                }
+                return;
+            }
+        }
+        for h in 0..2 {
+            let mask = (row.mask >> (4 * h)) & 0xf;
+            if mask == 0 {
+                continue;
+            }
+            let start = 4 * h;
+            let end = (start + 4).min(out.len());
+            if start >= end {
+                break;
+            }
+            let quad = Quad::from_row(row, h, self.context.two_sided);
+            self.resolve_quad(
+                x + start as u32,
+                y,
+                &quad,
+                mask,
+                |k| (mask & (1 << k) != 0).then(|| row.visible(start + k)),
+                &mut out[start..end],
+            );
+        }
+    }
+}
+
+impl<S: PixelSink> PhongResolve<'_, '_, '_, S> {
+    /// The covered lanes (`mask`) of `quad` into `out`: one [`shade_x4`]
+    /// when they share a material, else [`resolve`](Resolve::resolve) per
+    /// lane of `visible(k)`.
+    #[inline(always)]
+    fn resolve_quad(
+        &self,
+        x: u32,
+        y: u32,
+        quad: &Quad,
+        mask: u8,
+        visible: impl Fn(usize) -> Option<Visible>,
+        out: &mut [S::Pixel],
+    ) {
+        let Some(lit) = self.context.shade_lanes_x4(quad) else {
             for (k, slot) in out.iter_mut().enumerate().take(4) {
-                if let Some(v) = &visible[k] {
-                    *slot = self.resolve(x + k as u32, y, v);
+                if let Some(v) = visible(k) {
+                    *slot = self.resolve(x + k as u32, y, &v);
                 }
             }
             return;
         };
         let pixels = self.sink.pixels_x4(lit);
         for (k, slot) in out.iter_mut().enumerate().take(4) {
-            if visible[k].is_some() {
+            if mask & (1 << k) != 0 {
                 *slot = pixels[k];
             }
+        }
+    }
+}
+
+/// `a·w₀ + b·w₁ + c·w₂` per lane of a vertex attribute over each lane's own
+/// triangle (`triangles[k]`), with the vertices transposed into lanes in
+/// registers (no scalar stores read back as vectors): per lane the
+/// operations of `Vec3` code, so the same bits.
+#[inline(always)]
+fn blend_gathered(attribute: &[Vec3], triangles: &[[u32; 3]; 4], weights: &[Vec4; 3]) -> Vec3x4 {
+    let vertex = |i: usize| {
+        Vec3x4::from_array([
+            attribute[triangles[0][i] as usize],
+            attribute[triangles[1][i] as usize],
+            attribute[triangles[2][i] as usize],
+            attribute[triangles[3][i] as usize],
+        ])
+    };
+    let (a, b, c) = (vertex(0), vertex(1), vertex(2));
+    let [w0, w1, w2] = *weights;
+    Vec3x4 {
+        x: a.x * w0 + b.x * w1 + c.x * w2,
+        y: a.y * w0 + b.y * w1 + c.y * w2,
+        z: a.z * w0 + b.z * w1 + c.z * w2,
+    }
+}
+
+/// Phong's lighting inputs of four pixels in lanes: triangles, barycentrics
+/// (`weights[i]`: vertex `i`'s weight per lane) and where the normal is
+/// flipped (two-sided, back-facing). Every lane is a real pixel's (lanes
+/// without one repeat another lane).
+#[derive(Clone, Copy, Debug)]
+struct Quad {
+    triangle: [u32; 4],
+    weights: [Vec4; 3],
+    back: BVec4A,
+    /// Every lane has the same triangle.
+    one_triangle: bool,
+}
+
+impl Quad {
+    /// Four `Visible`s (`None` lanes repeat the first `Some` one), or `None`
+    /// when no lane is visible.
+    #[inline(always)]
+    fn from_visible(visible: &[Option<Visible>; 4], two_sided: bool) -> Option<Quad> {
+        let first = visible.iter().flatten().next()?;
+        let lanes = visible.map(|v| v.unwrap_or(*first));
+        let mut weights = [[0.0f32; 4]; 3];
+        for (k, v) in lanes.iter().enumerate() {
+            weights[0][k] = v.barycentric.x;
+            weights[1][k] = v.barycentric.y;
+            weights[2][k] = v.barycentric.z;
+        }
+        let triangle = lanes.map(|v| v.triangle);
+        Some(Quad {
+            triangle,
+            weights: weights.map(Vec4::from_array),
+            back: BVec4A::from_array(lanes.map(|v| two_sided && !v.front_facing)),
+            one_triangle: triangle.iter().all(|&t| t == first.triangle),
+        })
+    }
+
+    /// Lanes `4h .. 4h + 4` of a row.
+    #[inline(always)]
+    fn from_row(row: &VisibleRow, h: usize, two_sided: bool) -> Quad {
+        let t = &row.triangle[4 * h..4 * h + 4];
+        let triangle = [t[0], t[1], t[2], t[3]];
+        let front = row.front_facing >> (4 * h);
+        Quad {
+            triangle,
+            weights: [
+                row.barycentric[0][h],
+                row.barycentric[1][h],
+                row.barycentric[2][h],
+            ],
+            back: BVec4A::new(
+                two_sided && front & 1 == 0,
+                two_sided && front & 2 == 0,
+                two_sided && front & 4 == 0,
+                two_sided && front & 8 == 0,
+            ),
+            one_triangle: row.one_triangle || triangle.iter().all(|&t| t == triangle[0]),
         }
     }
 }
@@ -580,22 +785,87 @@ enum TriangleMaterials {
     PerTriangle(Vec<u32>),
 }
 
-/// A contiguous run of merged vertices that belong to one object.
-struct VertexSpan {
+/// A contiguous run of merged vertices that belong to one object, with
+/// where they come from: the object's own arrays and its transform, so that
+/// a vertex's world position and normal can be computed where they are
+/// needed (Gouraud's fused vertex pass, the materialised arrays) with the
+/// same operations everywhere (the same bits).
+struct VertexSpan<'a> {
     start: usize,
     end: usize,
     material: u32,
+    /// Object-space positions.
+    positions: &'a [Vec3],
+    /// Object-space unit normals (computed with the default weighting if
+    /// the mesh has none).
+    normals: Cow<'a, [Vec3]>,
+    /// `world_from_object` and the matrix that carries normals, or `None`
+    /// when the object is in world space already (then its arrays are used
+    /// as they are).
+    transform: Option<(Mat4, Mat3)>,
+}
+
+impl VertexSpan<'_> {
+    /// World position of the span's vertex `local` (counted from `start`).
+    #[inline(always)]
+    fn world_position(&self, local: usize) -> Vec3 {
+        let p = self.positions[local];
+        match &self.transform {
+            Some((m, _)) => m.transform_point3(p),
+            None => p,
+        }
+    }
+
+    /// World positions and unit normals of the span's vertices `local ..
+    /// local + lanes` (1 ≤ `lanes` ≤ 4); the spare lanes repeat the last
+    /// vertex (lanes are independent).
+    #[inline(always)]
+    fn world_x4(&self, local: usize, lanes: usize) -> ([Vec3; 4], [Vec3; 4]) {
+        let mut position = [Vec3::ZERO; 4];
+        let mut normal = [Vec3::ZERO; 4];
+        for k in 0..4 {
+            let i = local + k.min(lanes - 1);
+            position[k] = self.world_position(i);
+            normal[k] = self.world_normal(i);
+        }
+        (position, normal)
+    }
+
+    /// World unit normal of the span's vertex `local`.
+    #[inline(always)]
+    fn world_normal(&self, local: usize) -> Vec3 {
+        let n = self.normals[local];
+        match &self.transform {
+            Some((_, normal_matrix)) => (*normal_matrix * n).normalize_or_zero(),
+            None => n,
+        }
+    }
 }
 
 /// All objects merged into one vertex and triangle list, in world space.
+///
+/// Built by [`Geometry::build`] (Phong, adaptive) the world arrays and
+/// clip positions are materialised; by [`Geometry::for_flat`] the world
+/// arrays and flat's rasterizer vertices; by [`Geometry::sources`]
+/// (Gouraud) none of them: its fused vertex pass
+/// ([`Geometry::per_vertex_x4`]) computes what it needs straight into the
+/// rasterizer's vertex array.
 pub(crate) struct Geometry<'a> {
+    /// Clip-space positions (only from [`Geometry::build`]).
     pub(crate) clip: Vec<Vec4>,
+    /// World positions (empty from [`Geometry::sources`]).
     pub(crate) world_position: Cow<'a, [Vec3]>,
+    /// World unit normals (empty from [`Geometry::sources`]).
     pub(crate) world_normal: Cow<'a, [Vec3]>,
     pub(crate) triangles: Cow<'a, [[u32; 3]]>,
     triangle_materials: TriangleMaterials,
-    spans: Vec<VertexSpan>,
+    spans: Vec<VertexSpan<'a>>,
     pub(crate) materials: Vec<Material>,
+    clip_from_world: Mat4,
+    vertex_count: usize,
+    /// Flat's rasterizer vertices (from [`Geometry::for_flat`]; empty
+    /// otherwise).
+    flat_vertices: Vec<ClipVertex<()>>,
 }
 
 /// The matrix that carries normals: the inverse transpose of the upper 3×3,
@@ -612,104 +882,173 @@ pub(crate) fn normal_from_object(world_from_object: Mat4) -> Mat3 {
 }
 
 impl<'a> Geometry<'a> {
+    /// The merged geometry with its world arrays and clip positions
+    /// materialised (what Phong's and adaptive's per-pixel stages read).
     fn build(scene: &'a Scene, camera: &Camera, aspect: f32) -> Geometry<'a> {
+        let mut g = Geometry::sources(scene, camera, aspect);
+        g.clip = g.materialise(|clip| clip);
+        g
+    }
+
+    /// The merged geometry for flat: the world arrays materialised (the
+    /// face colours read them) and, instead of `clip`, the clip positions
+    /// straight as the rasterizer's vertices (`flat_vertices`).
+    fn for_flat(scene: &'a Scene, camera: &Camera, aspect: f32) -> Geometry<'a> {
+        let mut g = Geometry::sources(scene, camera, aspect);
+        g.flat_vertices = g.materialise(|position| ClipVertex {
+            position,
+            varying: (),
+        });
+        g
+    }
+
+    /// Fills `world_position` and `world_normal` and returns `vertex(clip
+    /// position)` of every vertex: positions and clip positions in one
+    /// parallel pass, normals in another (objects in world space borrow
+    /// their arrays when there is one object).
+    fn materialise<T: Send>(&mut self, vertex: impl Fn(Vec4) -> T + Sync) -> Vec<T> {
+        let clip_from_world = self.clip_from_world;
+        let vertex = &vertex;
+        if let [span] = self.spans.as_slice() {
+            let (positions, vertices): (Cow<'a, [Vec3]>, Vec<T>) = match span.transform {
+                None => {
+                    let vertices = span
+                        .positions
+                        .par_iter()
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(|&p| vertex(clip_from_world * p.extend(1.0)))
+                        .collect();
+                    (Cow::Borrowed(span.positions), vertices)
+                }
+                Some((m, _)) => {
+                    // `unzip_into_vecs`: indexed, written in place.
+                    let (mut positions, mut vertices) = (Vec::new(), Vec::new());
+                    span.positions
+                        .par_iter()
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(|&p| {
+                            let world = m.transform_point3(p);
+                            (world, vertex(clip_from_world * world.extend(1.0)))
+                        })
+                        .unzip_into_vecs(&mut positions, &mut vertices);
+                    (Cow::Owned(positions), vertices)
+                }
+            };
+            let normals = match (&span.transform, &span.normals) {
+                (None, Cow::Borrowed(n)) => Cow::Borrowed(*n),
+                _ => Cow::Owned(span_world_normals(span)),
+            };
+            self.world_position = positions;
+            self.world_normal = normals;
+            return vertices;
+        }
+        let mut positions = Vec::with_capacity(self.vertex_count);
+        let mut vertices = Vec::with_capacity(self.vertex_count);
+        let mut normals = Vec::with_capacity(self.vertex_count);
+        for span in &self.spans {
+            let (mut p, mut v) = (Vec::new(), Vec::new());
+            (0..span.end - span.start)
+                .into_par_iter()
+                .with_min_len(VERTEX_CHUNK)
+                .map(|i| {
+                    let world = span.world_position(i);
+                    (world, vertex(clip_from_world * world.extend(1.0)))
+                })
+                .unzip_into_vecs(&mut p, &mut v);
+            positions.extend_from_slice(&p);
+            vertices.extend(v);
+            normals.extend_from_slice(&span_world_normals(span));
+        }
+        self.world_position = Cow::Owned(positions);
+        self.world_normal = Cow::Owned(normals);
+        vertices
+    }
+
+    /// The merged triangle list, materials and per-object sources, without
+    /// the per-vertex arrays (`clip`, `world_position` and `world_normal`
+    /// are empty): what flat and Gouraud start from.
+    fn sources(scene: &'a Scene, camera: &Camera, aspect: f32) -> Geometry<'a> {
         let clip_from_world = camera.clip_from_world(aspect);
         let objects = &scene.objects;
         let materials: Vec<Material> = objects.iter().map(|o| o.material).collect();
-
-        // Fast path: one object already in world space borrows its arrays.
-        if let [object] = objects.as_slice() {
+        let mut spans = Vec::with_capacity(objects.len());
+        let mut start = 0;
+        for (index, object) in objects.iter().enumerate() {
             let mesh = &object.mesh;
             let m = object.world_from_object;
-            let identity = m == Mat4::IDENTITY;
-            let positions: Cow<'a, [Vec3]> = if identity {
-                Cow::Borrowed(mesh.positions())
-            } else {
-                Cow::Owned(
-                    mesh.positions()
-                        .par_iter()
-                        .with_min_len(VERTEX_CHUNK)
-                        .map(|&p| m.transform_point3(p))
-                        .collect(),
-                )
-            };
-            let normals = world_normals(object, identity);
-            let clip = positions
-                .par_iter()
-                .with_min_len(VERTEX_CHUNK)
-                .map(|&p| clip_from_world * p.extend(1.0))
-                .collect();
-            let triangles = if Mat3::from_mat4(m).determinant() < 0.0 {
-                Cow::Owned(mesh.indices().iter().map(|&[a, b, c]| [a, c, b]).collect())
-            } else {
-                Cow::Borrowed(mesh.indices())
-            };
-            return Geometry {
-                clip,
-                world_position: positions,
-                world_normal: normals,
-                triangles,
-                triangle_materials: TriangleMaterials::Single,
-                spans: vec![VertexSpan {
-                    start: 0,
-                    end: mesh.vertex_count(),
-                    material: 0,
-                }],
-                materials,
-            };
-        }
-
-        let vertex_total: usize = objects.iter().map(|o| o.mesh.vertex_count()).sum();
-        let triangle_total: usize = objects.iter().map(|o| o.mesh.triangle_count()).sum();
-        let mut positions = Vec::with_capacity(vertex_total);
-        let mut normals = Vec::with_capacity(vertex_total);
-        let mut triangles = Vec::with_capacity(triangle_total);
-        let mut triangle_material = Vec::with_capacity(triangle_total);
-        let mut spans = Vec::with_capacity(objects.len());
-        for (index, object) in objects.iter().enumerate() {
-            let m = object.world_from_object;
-            let start = positions.len();
-            positions.par_extend(
-                object
-                    .mesh
-                    .positions()
-                    .par_iter()
-                    .with_min_len(VERTEX_CHUNK)
-                    .map(|&p| m.transform_point3(p)),
-            );
-            normals.extend_from_slice(&world_normals(object, m == Mat4::IDENTITY));
-            let offset = start as u32;
-            let flip = Mat3::from_mat4(m).determinant() < 0.0;
-            triangles.extend(object.mesh.indices().iter().map(|&[a, b, c]| {
-                if flip {
-                    [a + offset, c + offset, b + offset]
-                } else {
-                    [a + offset, b + offset, c + offset]
-                }
-            }));
-            triangle_material.extend(std::iter::repeat_n(
-                index as u32,
-                object.mesh.triangle_count(),
-            ));
+            let end = start + mesh.vertex_count();
             spans.push(VertexSpan {
                 start,
-                end: positions.len(),
+                end,
                 material: index as u32,
+                positions: mesh.positions(),
+                normals: match mesh.normals() {
+                    Some(n) => Cow::Borrowed(n),
+                    None => Cow::Owned(mesh.vertex_normals(Weighting::default())),
+                },
+                transform: (m != Mat4::IDENTITY).then(|| (m, normal_from_object(m))),
             });
+            start = end;
         }
-        let clip = positions
-            .par_iter()
-            .with_min_len(VERTEX_CHUNK)
-            .map(|&p| clip_from_world * p.extend(1.0))
-            .collect();
+        let flipped =
+            |object: &crate::Object| Mat3::from_mat4(object.world_from_object).determinant() < 0.0;
+        // One object: its triangles are borrowed unless mirrored.
+        let (triangles, triangle_materials) = if let [object] = objects.as_slice() {
+            let indices = object.mesh.indices();
+            let triangles = if flipped(object) {
+                Cow::Owned(
+                    indices
+                        .par_iter()
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(|&[a, b, c]| [a, c, b])
+                        .collect(),
+                )
+            } else {
+                Cow::Borrowed(indices)
+            };
+            (triangles, TriangleMaterials::Single)
+        } else {
+            let triangle_total: usize = objects.iter().map(|o| o.mesh.triangle_count()).sum();
+            let mut triangles = Vec::with_capacity(triangle_total);
+            let mut triangle_material = Vec::with_capacity(triangle_total);
+            for ((index, object), span) in objects.iter().enumerate().zip(&spans) {
+                let offset = span.start as u32;
+                let flip = flipped(object);
+                triangles.par_extend(
+                    object
+                        .mesh
+                        .indices()
+                        .par_iter()
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(move |&[a, b, c]| {
+                            if flip {
+                                [a + offset, c + offset, b + offset]
+                            } else {
+                                [a + offset, b + offset, c + offset]
+                            }
+                        }),
+                );
+                triangle_material.extend(std::iter::repeat_n(
+                    index as u32,
+                    object.mesh.triangle_count(),
+                ));
+            }
+            (
+                Cow::Owned(triangles),
+                TriangleMaterials::PerTriangle(triangle_material),
+            )
+        };
         Geometry {
-            clip,
-            world_position: Cow::Owned(positions),
-            world_normal: Cow::Owned(normals),
-            triangles: Cow::Owned(triangles),
-            triangle_materials: TriangleMaterials::PerTriangle(triangle_material),
+            clip: Vec::new(),
+            world_position: Cow::Borrowed(&[]),
+            world_normal: Cow::Borrowed(&[]),
+            triangles,
+            triangle_materials,
             spans,
             materials,
+            clip_from_world,
+            vertex_count: start,
+            flat_vertices: Vec::new(),
         }
     }
 
@@ -722,26 +1061,65 @@ impl<'a> Geometry<'a> {
             }
         }
     }
+
+    /// Clip-space position of a world position.
+    #[inline(always)]
+    fn clip_of(&self, world: Vec3) -> Vec4 {
+        self.clip_from_world * world.extend(1.0)
+    }
+
+    /// One value per merged vertex, in parallel, four vertices per call of
+    /// `quad(span, local, lanes)`: it returns the values of the span's
+    /// vertices `local .. local + lanes` (`lanes` ≤ 4) in its first `lanes`
+    /// entries (the rest are ignored). A group of four that straddles two
+    /// objects is split at the boundary. Work items are whole groups, so
+    /// the values do not depend on the thread count.
+    fn per_vertex_x4<T, F>(&self, quad: F) -> Vec<T>
+    where
+        T: Copy + Send + Sync,
+        F: Fn(&VertexSpan<'a>, usize, usize) -> [T; 4] + Sync,
+    {
+        let total = self.vertex_count;
+        let spans = &self.spans;
+        let mut out: Vec<[T; 4]> = (0..total.div_ceil(4))
+            .into_par_iter()
+            .with_min_len(VERTEX_CHUNK / 4)
+            .map(|group| {
+                let first = group * 4;
+                let last = (first + 4).min(total);
+                let mut span_index = spans.partition_point(|s| s.end <= first);
+                let span = &spans[span_index];
+                let mut values = quad(span, first - span.start, span.end.min(last) - first);
+                // Straddling groups (rare): the rest from the next spans.
+                let mut filled = span.end.min(last) - first;
+                while first + filled < last {
+                    span_index += 1;
+                    let span = &spans[span_index];
+                    let lanes = span.end.min(last) - span.start;
+                    if lanes > 0 {
+                        let more = quad(span, 0, lanes);
+                        values[filled..filled + lanes].copy_from_slice(&more[..lanes]);
+                    }
+                    filled += lanes;
+                }
+                values
+            })
+            .collect();
+        // `[T; 4]` groups to values: the last group may be short.
+        let mut flat = std::mem::take(&mut out).into_flattened();
+        flat.truncate(total);
+        flat
+    }
 }
 
-/// World-space unit normals of an object (computed with the default
-/// weighting if the mesh has none).
-fn world_normals(object: &crate::Object, identity: bool) -> Cow<'_, [Vec3]> {
-    let normals: Cow<'_, [Vec3]> = match object.mesh.normals() {
-        Some(n) => Cow::Borrowed(n),
-        None => Cow::Owned(object.mesh.vertex_normals(Weighting::default())),
-    };
-    if identity {
-        return normals;
-    }
-    let normal_matrix = normal_from_object(object.world_from_object);
-    Cow::Owned(
-        normals
-            .par_iter()
-            .with_min_len(VERTEX_CHUNK)
-            .map(|&n| (normal_matrix * n).normalize_or_zero())
-            .collect(),
-    )
+/// World-space unit normals of one span (a parallel pass; only for spans
+/// with a transform or computed normals).
+fn span_world_normals(span: &VertexSpan<'_>) -> Vec<Vec3> {
+    (0..span.end - span.start)
+        .into_par_iter()
+        .with_min_len(VERTEX_CHUNK)
+        .map(|i| span.world_normal(i))
+        .collect()
 }
 
 /// Everything the shading closures need.
@@ -828,63 +1206,27 @@ impl ShadeContext<'_, '_> {
     }
 
     /// [`surface_point`](Self::surface_point) of four pixels in lanes, with
-    /// the same operations in the same order per lane (so the same bits);
-    /// `None` lanes repeat `first`.
+    /// the same operations in the same order per lane (so the same bits).
     #[inline(always)]
-    fn surface_points_x4(
-        &self,
-        visible: &[Option<Visible>; 4],
-        first: &Visible,
-    ) -> (Vec3x4, Vec3x4) {
-        if visible
-            .iter()
-            .flatten()
-            .all(|v| v.triangle == first.triangle)
-        {
-            return self.surface_points_x4_one_triangle(visible, first);
+    fn surface_points_x4(&self, quad: &Quad) -> (Vec3x4, Vec3x4) {
+        if quad.one_triangle {
+            return self.surface_points_x4_one_triangle(quad);
         }
         let g = self.geometry;
-        // [vertex][component][lane] of positions and normals; [vertex][lane] weights.
-        let mut pos = [[[0.0f32; 4]; 3]; 3];
-        let mut nor = [[[0.0f32; 4]; 3]; 3];
-        let mut wts = [[0.0f32; 4]; 3];
-        let mut back = [false; 4];
-        for k in 0..4 {
-            let v = visible[k].as_ref().unwrap_or(first);
-            let tri = g.triangles[v.triangle as usize];
-            let w = v.barycentric.to_array();
-            for i in 0..3 {
-                let p = g.world_position[tri[i] as usize];
-                let n = g.world_normal[tri[i] as usize];
-                for c in 0..3 {
-                    pos[i][c][k] = p[c];
-                    nor[i][c][k] = n[c];
-                }
-                wts[i][k] = w[i];
-            }
-            back[k] = self.two_sided && !v.front_facing;
-        }
-        let w = wts.map(Vec4::from_array);
-        let blend = |a: &[[[f32; 4]; 3]; 3], c: usize| {
-            Vec4::from_array(a[0][c]) * w[0]
-                + Vec4::from_array(a[1][c]) * w[1]
-                + Vec4::from_array(a[2][c]) * w[2]
-        };
-        let position = Vec3x4 {
-            x: blend(&pos, 0),
-            y: blend(&pos, 1),
-            z: blend(&pos, 2),
-        };
-        let mut normal = Vec3x4 {
-            x: blend(&nor, 0),
-            y: blend(&nor, 1),
-            z: blend(&nor, 2),
-        };
+        let t = quad.triangle;
+        let tris = [
+            g.triangles[t[0] as usize],
+            g.triangles[t[1] as usize],
+            g.triangles[t[2] as usize],
+            g.triangles[t[3] as usize],
+        ];
+        let position = blend_gathered(&g.world_position, &tris, &quad.weights);
+        let mut normal = blend_gathered(&g.world_normal, &tris, &quad.weights);
         if self.normals == NormalInterpolation::Renormalize {
             normal = normalize_or_zero_x4(normal);
         }
-        if back.contains(&true) {
-            let flip = BVec4A::from_array(back);
+        if quad.back.any() {
+            let flip = quad.back;
             normal = Vec3x4 {
                 x: Vec4::select(flip, -normal.x, normal.x),
                 y: Vec4::select(flip, -normal.y, normal.y),
@@ -900,21 +1242,10 @@ impl ShadeContext<'_, '_> {
     /// `a·w₀ + b·w₁ + c·w₂` exactly as the general path does (the same
     /// bits), without gathering twelve vertex attributes per pixel.
     #[inline(always)]
-    fn surface_points_x4_one_triangle(
-        &self,
-        visible: &[Option<Visible>; 4],
-        first: &Visible,
-    ) -> (Vec3x4, Vec3x4) {
+    fn surface_points_x4_one_triangle(&self, quad: &Quad) -> (Vec3x4, Vec3x4) {
         let g = self.geometry;
-        let [a, b, c] = g.triangles[first.triangle as usize].map(|i| i as usize);
-        let mut wts = [[0.0f32; 4]; 3];
-        for k in 0..4 {
-            let w = visible[k].as_ref().unwrap_or(first).barycentric;
-            wts[0][k] = w.x;
-            wts[1][k] = w.y;
-            wts[2][k] = w.z;
-        }
-        let [w0, w1, w2] = wts.map(Vec4::from_array);
+        let [a, b, c] = g.triangles[quad.triangle[0] as usize].map(|i| i as usize);
+        let [w0, w1, w2] = quad.weights;
         let blend = |pa: Vec3, pb: Vec3, pc: Vec3| Vec3x4 {
             x: Vec4::splat(pa.x) * w0 + Vec4::splat(pb.x) * w1 + Vec4::splat(pc.x) * w2,
             y: Vec4::splat(pa.y) * w0 + Vec4::splat(pb.y) * w1 + Vec4::splat(pc.y) * w2,
@@ -929,7 +1260,7 @@ impl ShadeContext<'_, '_> {
         if self.normals == NormalInterpolation::Renormalize {
             normal = normalize_or_zero_x4(normal);
         }
-        if self.two_sided && !first.front_facing {
+        if quad.back.any() {
             normal = Vec3x4 {
                 x: -normal.x,
                 y: -normal.y,
@@ -939,26 +1270,25 @@ impl ShadeContext<'_, '_> {
         (position, normal)
     }
 
-    /// The unclamped [`shade_x4`] of up to four pixels whose triangles share
-    /// a material (lane `k` is what [`lit`](Self::lit) clamps for pixel
-    /// `k`; `None` lanes hold a copy of another lane), or `None` when they
-    /// do not share one or no lane is visible.
+    /// The unclamped [`shade_x4`] of four pixels whose triangles share a
+    /// material (lane `k` is what [`lit`](Self::lit) clamps for pixel `k`),
+    /// or `None` when they do not share one.
     #[inline(always)]
-    fn shade_lanes_x4(&self, visible: &[Option<Visible>; 4]) -> Option<Vec3x4> {
+    fn shade_lanes_x4(&self, quad: &Quad) -> Option<Vec3x4> {
         let g = self.geometry;
-        let first = visible.iter().flatten().next()?;
-        let material = g.material_of_triangle(first.triangle);
-        let shared = match g.triangle_materials {
-            TriangleMaterials::Single => true,
-            TriangleMaterials::PerTriangle(_) => visible
-                .iter()
-                .flatten()
-                .all(|v| std::ptr::eq(g.material_of_triangle(v.triangle), material)),
-        };
+        let material = g.material_of_triangle(quad.triangle[0]);
+        let shared = quad.one_triangle
+            || match g.triangle_materials {
+                TriangleMaterials::Single => true,
+                TriangleMaterials::PerTriangle(_) => quad
+                    .triangle
+                    .iter()
+                    .all(|&t| std::ptr::eq(g.material_of_triangle(t), material)),
+            };
         if !shared {
             return None;
         }
-        let (position, normal) = self.surface_points_x4(visible, first);
+        let (position, normal) = self.surface_points_x4(quad);
         Some(shade_x4(
             material,
             self.lights,
@@ -969,13 +1299,47 @@ impl ShadeContext<'_, '_> {
         ))
     }
 
+    /// [`shade_lanes_x4`](Self::shade_lanes_x4) of two quads through one
+    /// [`shade_x8`] (`one_triangle`: all eight lanes on one triangle), or
+    /// `None` when their lanes do not all share a material.
+    #[inline(always)]
+    fn shade_lanes_x8(&self, quads: &[Quad; 2], one_triangle: bool) -> Option<[Vec3x4; 2]> {
+        let g = self.geometry;
+        let material = g.material_of_triangle(quads[0].triangle[0]);
+        let shared = one_triangle
+            || match g.triangle_materials {
+                TriangleMaterials::Single => true,
+                TriangleMaterials::PerTriangle(_) => quads
+                    .iter()
+                    .flat_map(|q| q.triangle)
+                    .all(|t| std::ptr::eq(g.material_of_triangle(t), material)),
+            };
+        if !shared {
+            return None;
+        }
+        let (a, b) = (
+            self.surface_points_x4(&quads[0]),
+            self.surface_points_x4(&quads[1]),
+        );
+        Some(shade_x8(
+            material,
+            self.lights,
+            self.specular,
+            [a.0, b.0],
+            [a.1, b.1],
+            self.eye,
+        ))
+    }
+
     /// [`pixel_color`](Self::pixel_color) of up to four pixels, lit four at
     /// a time with [`shade_x4`] when their triangles share a material (lane
     /// by lane otherwise): the same colours bit for bit. `None` lanes give
     /// `Vec3::ZERO`.
     #[inline(always)]
     pub(crate) fn pixel_colors_x4(&self, visible: &[Option<Visible>; 4]) -> [Vec3; 4] {
-        let Some(lit) = self.shade_lanes_x4(visible) else {
+        let Some(lit) =
+            Quad::from_visible(visible, self.two_sided).and_then(|quad| self.shade_lanes_x4(&quad))
+        else {
             return visible.map(|v| v.map_or(Vec3::ZERO, |v| self.pixel_color(&v)));
         };
         let lit = lit.to_array();
@@ -988,43 +1352,59 @@ impl ShadeContext<'_, '_> {
         out
     }
 
-    /// Gouraud: every vertex lit once, front (and, two-sided, back) colour.
-    /// Four vertices per [`shade_x4`] call: lane `i` is `shade` of vertex
-    /// `i` bit for bit, so the colours are [`lit`](Self::lit)'s.
-    pub(crate) fn vertex_colors(&self, back: bool) -> Vec<Vec3> {
-        let g = self.geometry;
-        let mut colors = vec![Vec3::ZERO; g.world_position.len()];
-        for span in &g.spans {
-            let material = &g.materials[span.material as usize];
-            colors[span.start..span.end]
-                .par_chunks_mut(4)
-                .zip(g.world_position[span.start..span.end].par_chunks(4))
-                .zip(g.world_normal[span.start..span.end].par_chunks(4))
-                .with_min_len(VERTEX_CHUNK / 4)
-                .for_each(|((out, positions), normals)| {
-                    // A short last chunk repeats its first vertex in the
-                    // spare lanes (lanes are independent).
-                    let lane = |k: usize| k.min(positions.len() - 1);
-                    let position = Vec3x4::from_array([0, 1, 2, 3].map(|k| positions[lane(k)]));
-                    let normal = Vec3x4::from_array([0, 1, 2, 3].map(|k| {
-                        let n = normals[lane(k)];
-                        if back { -n } else { n }
-                    }));
-                    let lit = shade_x4(
-                        material,
-                        self.lights,
-                        self.specular,
-                        position,
-                        normal,
-                        self.eye,
-                    )
-                    .to_array();
-                    for (slot, color) in out.iter_mut().zip(lit) {
-                        *slot = color.clamp(Vec3::ZERO, Vec3::ONE);
-                    }
-                });
+    /// [`lit`](Self::lit) of four vertices of one material, through one
+    /// [`shade_x4`]: lane `k` is `shade` of vertex `k` bit for bit, so the
+    /// colours are [`lit`](Self::lit)'s.
+    #[inline(always)]
+    fn lit_x4(&self, material: &Material, position: [Vec3; 4], normal: [Vec3; 4]) -> [Vec3; 4] {
+        let lit = shade_x4(
+            material,
+            self.lights,
+            self.specular,
+            Vec3x4::from_array(position),
+            Vec3x4::from_array(normal),
+            self.eye,
+        )
+        .to_array();
+        let mut out = [Vec3::ZERO; 4];
+        for k in 0..4 {
+            out[k] = lit[k].clamp(Vec3::ZERO, Vec3::ONE);
         }
-        colors
+        out
+    }
+
+    /// Gouraud's fused vertex pass: every vertex transformed and lit once,
+    /// straight into the rasterizer's vertex array (clip position and the
+    /// clamped colour `vary(front, back)`; `back` is lit with the flipped
+    /// normal only when `two_sided`, else it repeats `front`). One pass
+    /// over the object's arrays instead of four over materialised ones.
+    fn gouraud_vertices<V: Copy + Send + Sync>(
+        &self,
+        two_sided: bool,
+        vary: impl Fn(Vec3, Vec3) -> V + Sync,
+    ) -> Vec<ClipVertex<V>> {
+        let g = self.geometry;
+        g.per_vertex_x4(|span, local, lanes| {
+            let (world, normal) = span.world_x4(local, lanes);
+            let material = &g.materials[span.material as usize];
+            let front = self.lit_x4(material, world, normal);
+            let back = if two_sided {
+                self.lit_x4(material, world, normal.map(|n| -n))
+            } else {
+                front
+            };
+            let mut out = [ClipVertex {
+                position: Vec4::ZERO,
+                varying: vary(front[0], back[0]),
+            }; 4];
+            for k in 1..4 {
+                out[k].varying = vary(front[k], back[k]);
+            }
+            for k in 0..4 {
+                out[k].position = g.clip_of(world[k]);
+            }
+            out
+        })
     }
 
     fn draw<S: PixelSink>(
@@ -1058,15 +1438,9 @@ impl ShadeContext<'_, '_> {
                     .with_min_len(VERTEX_CHUNK)
                     .map(|_| S::new_cell())
                     .collect();
-                let vertices: Vec<ClipVertex<()>> = g
-                    .clip
-                    .par_iter()
-                    .with_min_len(VERTEX_CHUNK)
-                    .map(|&position| ClipVertex {
-                        position,
-                        varying: (),
-                    })
-                    .collect();
+                // Built with the world arrays (`Geometry::for_flat`).
+                let vertices = &g.flat_vertices;
+                debug_assert_eq!(vertices.len(), g.vertex_count);
                 timings.vertex_ms += ms_since(start);
                 let start = Instant::now();
                 let shader = FlatShader {
@@ -1075,54 +1449,22 @@ impl ShadeContext<'_, '_> {
                     cells: &cells,
                     sides,
                 };
-                rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
+                rasterizer.draw(vertices, &g.triangles, &shader, clear, &mut target);
                 timings.raster_ms += ms_since(start);
             }
             Method::Gouraud => {
+                // One fused pass: transform, light and build the vertices.
                 let start = Instant::now();
-                let front = self.vertex_colors(false);
-                let back = if self.two_sided {
-                    self.vertex_colors(true)
-                } else {
-                    Vec::new()
-                };
-                timings.shade_ms += ms_since(start);
                 if self.two_sided {
+                    let vertices = self.gouraud_vertices(true, |front, back| (front, back));
+                    timings.shade_ms += ms_since(start);
                     let start = Instant::now();
-                    let vertices: Vec<ClipVertex<(Vec3, Vec3)>> = g
-                        .clip
-                        .par_iter()
-                        .zip(front.par_iter().zip(back.par_iter()))
-                        .with_min_len(VERTEX_CHUNK)
-                        .map(|(&position, (&f, &b))| ClipVertex {
-                            position,
-                            varying: (f, b),
-                        })
-                        .collect();
-                    timings.vertex_ms += ms_since(start);
-                    let start = Instant::now();
-                    let shader = |f: &Fragment<(Vec3, Vec3)>| {
-                        Some(sink.pixel(if f.front_facing {
-                            f.varying.0
-                        } else {
-                            f.varying.1
-                        }))
-                    };
+                    let shader = TwoSidedGouraudShader(sink);
                     rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
                     timings.raster_ms += ms_since(start);
                 } else {
-                    let start = Instant::now();
-                    let vertices: Vec<ClipVertex<Vec3>> = g
-                        .clip
-                        .par_iter()
-                        .zip(front.par_iter())
-                        .with_min_len(VERTEX_CHUNK)
-                        .map(|(&position, &color)| ClipVertex {
-                            position,
-                            varying: color,
-                        })
-                        .collect();
-                    timings.vertex_ms += ms_since(start);
+                    let vertices = self.gouraud_vertices(false, |front, _| front);
+                    timings.shade_ms += ms_since(start);
                     let start = Instant::now();
                     let shader = GouraudShader(sink);
                     rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
@@ -1263,18 +1605,28 @@ mod group_path_tests {
         };
         let target = || Buffer2d::new(width, height, clear);
 
-        let colors = context.vertex_colors(false);
-        let vertices: Vec<ClipVertex<Vec3>> = g
-            .clip
-            .iter()
-            .zip(&colors)
-            .map(|(&position, &varying)| ClipVertex { position, varying })
-            .collect();
+        let vertices = context.gouraud_vertices(false, |front, _| front);
         let gouraud = GouraudShader(sink);
         let (mut a, mut b) = (target(), target());
         rasterizer.draw(&vertices, &g.triangles, &gouraud, clear, &mut a);
         rasterizer.draw(&vertices, &g.triangles, &PerPixel(&gouraud), clear, &mut b);
         pair(a, b, "gouraud");
+
+        let vertices = context.gouraud_vertices(true, |front, back| (front, back));
+        let gouraud = TwoSidedGouraudShader(sink);
+        let (mut a, mut b) = (target(), target());
+        rasterizer.draw(&vertices, &g.triangles, &gouraud, clear, &mut a);
+        rasterizer.draw(&vertices, &g.triangles, &PerPixel(&gouraud), clear, &mut b);
+        if two_sided && cull != CullMode::Back {
+            // Back faces show: the two sides differ on screen.
+            let (mut c, mut d) = (target(), target());
+            let one_sided = GouraudShader(sink);
+            let fronts = context.gouraud_vertices(false, |front, _| front);
+            rasterizer.draw(&fronts, &g.triangles, &one_sided, clear, &mut c);
+            rasterizer.draw(&vertices, &g.triangles, &gouraud, clear, &mut d);
+            assert_ne!(c, d, "two-sided Gouraud shows its back colours");
+        }
+        pair(a, b, "two-sided gouraud");
 
         let sides = if two_sided { 2 } else { 1 };
         let unit: Vec<ClipVertex<()>> = g
@@ -1329,16 +1681,79 @@ mod group_path_tests {
         check(&LinearSink, true, CullMode::None);
     }
 
+    /// Every vertex of `scene` in world space, computed here from the
+    /// objects (not through `Geometry`): positions, unit normals, clip
+    /// positions and the material index.
+    fn reference_vertices(scene: &Scene, aspect: f32) -> Vec<(Vec3, Vec3, Vec4, usize)> {
+        let clip_from_world = scene.camera.unwrap().clip_from_world(aspect);
+        let mut out = Vec::new();
+        for (index, object) in scene.objects.iter().enumerate() {
+            let m = object.world_from_object;
+            let normal_matrix = normal_from_object(m);
+            let normals = object.mesh.normals().unwrap();
+            for (&p, &n) in object.mesh.positions().iter().zip(normals) {
+                let (p, n) = if m == Mat4::IDENTITY {
+                    (p, n)
+                } else {
+                    (
+                        m.transform_point3(p),
+                        (normal_matrix * n).normalize_or_zero(),
+                    )
+                };
+                out.push((p, n, clip_from_world * p.extend(1.0), index));
+            }
+        }
+        out
+    }
+
+    fn bits3(c: impl IntoIterator<Item = Vec3>) -> Vec<[u32; 3]> {
+        c.into_iter()
+            .map(|v| v.to_array().map(f32::to_bits))
+            .collect()
+    }
+
+    fn bits4(c: impl IntoIterator<Item = Vec4>) -> Vec<[u32; 4]> {
+        c.into_iter()
+            .map(|v| v.to_array().map(f32::to_bits))
+            .collect()
+    }
+
     #[test]
-    fn four_lane_vertex_colors_are_the_lit_vertices() {
-        let scene = scene();
+    fn fused_vertex_passes_are_the_lit_vertices() {
+        let mut scene = scene();
+        // A third object in world space already (no transform), so that
+        // the merged list mixes transformed and untransformed spans.
+        scene.objects.push(Object {
+            name: "c".into(),
+            mesh: shapes::uv_sphere(0.3, 7, 5),
+            material: scene.objects[0].material,
+            world_from_object: Mat4::IDENTITY,
+        });
         let camera = scene.camera.unwrap();
-        let geometry = Geometry::build(&scene, &camera, 1.5);
-        // Two objects of odd vertex counts: spans and short last chunks.
-        assert!(geometry.spans.iter().any(|s| (s.end - s.start) % 4 != 0));
+        let aspect = 1.5;
+        let reference = reference_vertices(&scene, aspect);
+        let full = Geometry::build(&scene, &camera, aspect);
+        let sources = Geometry::sources(&scene, &camera, aspect);
+        // Odd vertex counts: groups of four straddle objects, and the last
+        // group is short.
+        assert!(sources.spans.iter().any(|s| s.end % 4 != 0));
+        assert!(sources.clip.is_empty() && sources.world_position.is_empty());
+        // The materialised arrays (Phong, adaptive) are the reference.
+        assert_eq!(
+            bits3(full.world_position.iter().copied()),
+            bits3(reference.iter().map(|r| r.0))
+        );
+        assert_eq!(
+            bits3(full.world_normal.iter().copied()),
+            bits3(reference.iter().map(|r| r.1))
+        );
+        assert_eq!(
+            bits4(full.clip.iter().copied()),
+            bits4(reference.iter().map(|r| r.2))
+        );
         for specular in [Specular::Reflect, Specular::Halfway] {
-            let context = ShadeContext {
-                geometry: &geometry,
+            let context = |geometry| ShadeContext {
+                geometry,
                 lights: &scene.lights,
                 specular,
                 eye: camera.eye,
@@ -1348,28 +1763,141 @@ mod group_path_tests {
                 tolerance_codes: 1.0,
                 encoding: Encoding::Linear,
             };
-            for back in [false, true] {
-                let colors = context.vertex_colors(back);
-                let mut expected = Vec::new();
-                for span in &geometry.spans {
-                    let material = &geometry.materials[span.material as usize];
-                    for i in span.start..span.end {
-                        let n = geometry.world_normal[i];
-                        expected.push(context.lit(
-                            material,
-                            geometry.world_position[i],
-                            if back { -n } else { n },
-                        ));
-                    }
-                }
-                let bits = |c: &[Vec3]| -> Vec<[u32; 3]> {
-                    c.iter().map(|v| v.to_array().map(f32::to_bits)).collect()
+            let context = context(&sources);
+            let lit = |back: bool| -> Vec<Vec3> {
+                reference
+                    .iter()
+                    .map(|&(p, n, _, m)| {
+                        context.lit(&scene.objects[m].material, p, if back { -n } else { n })
+                    })
+                    .collect()
+            };
+            let (front, back) = (lit(false), lit(true));
+            let two = context.gouraud_vertices(true, |f, b| (f, b));
+            let one = context.gouraud_vertices(false, |f, _| f);
+            assert_eq!(
+                bits4(two.iter().map(|v| v.position)),
+                bits4(reference.iter().map(|r| r.2))
+            );
+            assert_eq!(
+                bits4(one.iter().map(|v| v.position)),
+                bits4(reference.iter().map(|r| r.2))
+            );
+            assert_eq!(
+                bits3(one.iter().map(|v| v.varying)),
+                bits3(front.clone()),
+                "{specular:?}"
+            );
+            assert_eq!(bits3(two.iter().map(|v| v.varying.0)), bits3(front.clone()));
+            assert_eq!(bits3(two.iter().map(|v| v.varying.1)), bits3(back.clone()));
+            // Negative test: the same colours one vertex off differ.
+            assert_ne!(
+                bits3(one[1..].iter().map(|v| v.varying)),
+                bits3(front[..front.len() - 1].iter().copied())
+            );
+            assert_ne!(front, back);
+        }
+        // Flat's geometry: world arrays and rasterizer vertices.
+        let flat = Geometry::for_flat(&scene, &camera, aspect);
+        assert!(flat.clip.is_empty());
+        assert_eq!(
+            bits4(flat.flat_vertices.iter().map(|v| v.position)),
+            bits4(reference.iter().map(|r| r.2))
+        );
+        assert_eq!(
+            bits3(flat.world_position.iter().copied()),
+            bits3(reference.iter().map(|r| r.0))
+        );
+        assert_eq!(
+            bits3(flat.world_normal.iter().copied()),
+            bits3(reference.iter().map(|r| r.1))
+        );
+        let context = ShadeContext {
+            geometry: &flat,
+            lights: &scene.lights,
+            specular: Specular::default(),
+            eye: camera.eye,
+            two_sided: true,
+            flat_normal: FlatNormal::default(),
+            normals: NormalInterpolation::Renormalize,
+            tolerance_codes: 1.0,
+            encoding: Encoding::Linear,
+        };
+        for flat_normal in [FlatNormal::VertexMean, FlatNormal::Geometric] {
+            let context = ShadeContext {
+                flat_normal,
+                ..context
+            };
+            for (t, &[a, b, c]) in flat.triangles.iter().enumerate() {
+                let [a, b, c] = [a, b, c].map(|i| reference[i as usize]);
+                let normal = match flat_normal {
+                    FlatNormal::VertexMean => (a.1 + b.1 + c.1).normalize_or_zero(),
+                    FlatNormal::Geometric => (b.0 - a.0).cross(c.0 - a.0).normalize_or_zero(),
                 };
-                assert_eq!(bits(&colors), bits(&expected), "{specular:?} back {back}");
-                // Negative test: the same colours one vertex off differ.
-                assert_ne!(bits(&colors[1..]), bits(&expected[..expected.len() - 1]));
+                let centroid = (a.0 + b.0 + c.0) / 3.0;
+                for back in [false, true] {
+                    let expected = context.lit(
+                        &scene.objects[a.3].material,
+                        centroid,
+                        if back { -normal } else { normal },
+                    );
+                    let got = context.face_color(t as u32, back);
+                    assert_eq!(bits3([got]), bits3([expected]), "triangle {t} back {back}");
+                }
             }
         }
+    }
+
+    #[test]
+    fn a_phong_run_mix_up_is_caught() {
+        // Negative test: a Phong run resolved with its two halves' lanes
+        // swapped differs from the per-pixel path, so the "phong"
+        // comparison of `group_overrides_match_per_pixel_shading` can fail.
+        struct Swapped<'a, 'g, 'x, S>(PhongResolve<'a, 'g, 'x, S>);
+        impl<S: PixelSink> Resolve<S::Pixel> for Swapped<'_, '_, '_, S> {
+            fn resolve(&self, x: u32, y: u32, v: &Visible) -> S::Pixel {
+                self.0.resolve(x, y, v)
+            }
+            fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
+                let mut swapped = *row;
+                for vertex in &mut swapped.barycentric {
+                    vertex.swap(0, 1);
+                }
+                self.0.resolve_row(x, y, &swapped, out);
+            }
+        }
+        let scene = scene();
+        let camera = scene.camera.unwrap();
+        let geometry = Geometry::build(&scene, &camera, 1.5);
+        let context = ShadeContext {
+            geometry: &geometry,
+            lights: &scene.lights,
+            specular: Specular::default(),
+            eye: camera.eye,
+            two_sided: false,
+            flat_normal: FlatNormal::default(),
+            normals: NormalInterpolation::Renormalize,
+            tolerance_codes: 1.0,
+            encoding: Encoding::Linear,
+        };
+        let sink = Encoded(Encoding::Linear);
+        let phong = || PhongResolve {
+            context: &context,
+            sink: &sink,
+        };
+        let rasterizer = Rasterizer::new(RasterConfig::default());
+        let mut a = Buffer2d::new(150, 100, [0u8; 4]);
+        let mut b = a.clone();
+        let g = &geometry;
+        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &PerPixel(&phong()), [0; 4], &mut a);
+        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &Swapped(phong()), [0; 4], &mut b);
+        let differ = a
+            .as_slice()
+            .iter()
+            .zip(b.as_slice())
+            .filter(|(x, y)| x != y)
+            .count();
+        assert!(differ > 1000, "{differ}");
     }
 
     #[test]
