@@ -3,8 +3,8 @@
 use glam::{BVec4A, Vec3, Vec4};
 
 use crate::setup::{
-    ClipInfo, FIXED_HALF, FIXED_ONE, FLAG_FRONT, FLAG_SWAPPED, NO_CLIP, Prim, SUBPIXEL_BITS,
-    TILE_H, TILE_W, Viewport, pixel_bounds,
+    ClipInfo, FIXED_HALF, FIXED_ONE, FLAG_FRONT, FLAG_SWAPPED, FLAG_TRIANGLE_W, NO_CLIP, Prim,
+    SUBPIXEL_BITS, TILE_H, TILE_W, Viewport, pixel_bounds,
 };
 use crate::types::Interpolation;
 
@@ -645,8 +645,17 @@ impl Weights {
     pub fn new(p: &Prim, clips: &[ClipInfo], original_w: [f32; 3]) -> Weights {
         if p.clip != NO_CLIP {
             let info = &clips[p.clip as usize];
+            let inv_w = if p.flags & FLAG_TRIANGLE_W != 0 {
+                // A whole triangle that setup rotated to start from its
+                // smallest depth: the barycentrics are unit vectors, so this
+                // is `1 / w` of each of its vertices, the same bits as below.
+                let w = Vec3::from_array(original_w);
+                info.barycentric.map(|b| 1.0 / b.dot(w))
+            } else {
+                info.inv_w
+            };
             Weights {
-                inv_w: info.inv_w,
+                inv_w,
                 map: BaryMap::Clipped(info.barycentric),
             }
         } else if p.flags & FLAG_SWAPPED != 0 {

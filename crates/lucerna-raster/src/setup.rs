@@ -29,6 +29,11 @@ pub(crate) const NO_CLIP: u32 = u32::MAX;
 pub(crate) const FLAG_FRONT: u32 = 1;
 /// `Prim::flags`: vertices 1 and 2 were swapped to make the area positive.
 pub(crate) const FLAG_SWAPPED: u32 = 2;
+/// `Prim::flags`: a whole triangle with a clip record only because setup
+/// rotated its vertices to start from the smallest depth: the record's
+/// barycentrics are unit vectors and its `inv_w` is unset (the rasterizer
+/// takes `1 / w` from the triangle's vertices through them).
+pub(crate) const FLAG_TRIANGLE_W: u32 = 4;
 
 /// A set-up primitive: a triangle (or a piece of a clipped one) in window
 /// space, vertices ordered so that its doubled signed area is positive.
@@ -38,7 +43,10 @@ pub(crate) struct Prim {
     pub x: [i32; 3],
     /// Fixed-point (16.8) window y (down) of the three vertices.
     pub y: [i32; 3],
-    /// Window depth at vertex 0.
+    /// Window depth at vertex 0. Depth is evaluated as
+    /// `z0 + dzdx * dx + dzdy * dy` from vertex 0, so its rounding error is
+    /// relative to `z0`; setup rotates the vertices so that vertex 0's depth
+    /// is at most twice the smallest (see `emit`).
     pub z0: f32,
     /// Depth change per pixel in x.
     pub dzdx: f32,
@@ -450,6 +458,48 @@ fn clip_triangle(
     }
 }
 
+/// Rotates a primitive's vertices (and its clip record, making one with
+/// unit-vector barycentrics for a whole triangle) so that the vertex of the
+/// smallest depth becomes vertex 0. The rotation keeps the winding and the
+/// directed edges, so coverage is unchanged; the clip record maps the
+/// barycentrics back to the original triangle (exactly, for unit vectors).
+/// Rare (a vertex 0 more than twice as deep as another).
+#[inline(always)]
+fn rotate_to_smallest_depth(
+    mut v: [WindowVertex; 3],
+    clip: Option<ClipInfo>,
+    mut flags: u32,
+) -> ([WindowVertex; 3], Option<ClipInfo>, u32) {
+    let r = if v[2].z < v[1].z { 2 } else { 1 };
+    v.rotate_left(r);
+    let mut info = clip.unwrap_or_else(|| {
+        // Prim vertex k is original vertex k, or 0, 2, 1 when swapped.
+        let order = if flags & FLAG_SWAPPED != 0 {
+            [0, 2, 1]
+        } else {
+            [0, 1, 2]
+        };
+        flags = (flags & !FLAG_SWAPPED) | FLAG_TRIANGLE_W;
+        ClipInfo {
+            barycentric: order.map(|k| Vec3::AXES[k]),
+            // Taken from the triangle's vertices (`FLAG_TRIANGLE_W`).
+            inv_w: [0.0; 3],
+        }
+    });
+    info.barycentric.rotate_left(r);
+    info.inv_w.rotate_left(r);
+    (v, Some(info), flags)
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Test builds: while `Some`, `emit` appends the window vertices of every
+    /// primitive it stores, in the order before the rotation to the smallest
+    /// depth (the session-3 order), on this thread.
+    pub(crate) static EMITTED: std::cell::RefCell<Option<Vec<[WindowVertex; 3]>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
 /// Culls, orders and stores one window-space primitive; `false` if it was
 /// culled or degenerate.
 #[inline(always)]
@@ -501,6 +551,56 @@ fn emit(
             None => flags |= FLAG_SWAPPED,
         }
     }
+    #[cfg(test)]
+    EMITTED.with(|e| {
+        if let Some(list) = e.borrow_mut().as_mut() {
+            list.push(v);
+        }
+    });
+    // The depth plane is evaluated from vertex 0 with an error relative to
+    // its depth: where that is more than twice another vertex's, start from
+    // the vertex of the smallest depth instead (with reversed-Z, a
+    // near-clipped floor piece has vertices at depth 1 up to 2^15 px
+    // off-screen and pixels at depth 1e-3). Most primitives (under standard
+    // depth nearly all) keep their order and their bits. Depths are in
+    // [0, 1], so this is `z0 > 2 min(z0, z1, z2)`.
+    let z_min12 = if v[2].z < v[1].z { v[2].z } else { v[1].z };
+    if v[0].z > 2.0 * z_min12 {
+        push_rotated(triangle, v, area2, clip, flags, prims, clips);
+    } else {
+        push_prim(triangle, v, area2, clip, flags, prims, clips);
+    }
+    true
+}
+
+/// [`push_prim`] after [`rotate_to_smallest_depth`] (rare: out of line).
+#[cold]
+#[inline(never)]
+fn push_rotated(
+    triangle: u32,
+    v: [WindowVertex; 3],
+    area2: i64,
+    clip: Option<ClipInfo>,
+    flags: u32,
+    prims: &mut Vec<Prim>,
+    clips: &mut Vec<ClipInfo>,
+) {
+    let (v, clip, flags) = rotate_to_smallest_depth(v, clip, flags);
+    push_prim(triangle, v, area2, clip, flags, prims, clips);
+}
+
+/// Stores one ordered primitive (`area2` its doubled signed area) with its
+/// depth plane relative to vertex 0, and its clip record.
+#[inline(always)]
+fn push_prim(
+    triangle: u32,
+    v: [WindowVertex; 3],
+    area2: i64,
+    clip: Option<ClipInfo>,
+    flags: u32,
+    prims: &mut Vec<Prim>,
+    clips: &mut Vec<ClipInfo>,
+) {
     let area2 = area2.unsigned_abs() as f64;
     // Depth plane relative to vertex 0, in pixels.
     let scale = 1.0 / FIXED_ONE as f64;
@@ -534,7 +634,6 @@ fn emit(
         flags,
         clip: clip_index,
     });
-    true
 }
 
 /// Inclusive pixel bounds `[x0, x1] × [y0, y1]` of the pixel centres a

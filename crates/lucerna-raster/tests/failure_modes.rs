@@ -195,6 +195,21 @@ fn coincident_faces_resolve_deterministically() {
 /// nearer by that fraction of its distance. Pixels where the first (farther)
 /// copy still shows are depth-precision errors. Returns (wrong, covered).
 fn floor_fight(near: f32, relative_gap: f32, reversed: bool) -> (usize, usize) {
+    let low: Vec<Vec3> = FLOOR
+        .iter()
+        .map(|p| Vec3::new(p.x, p.y, p.z * 5.0))
+        .collect();
+    floor_copy_fight(&low, near, relative_gap, reversed)
+}
+
+/// `floor` (a quad) drawn first, then its copy scaled towards the eye by
+/// `1 − relative_gap`; returns (pixels where the farther floor shows, covered).
+fn floor_copy_fight(
+    floor: &[Vec3],
+    near: f32,
+    relative_gap: f32,
+    reversed: bool,
+) -> (usize, usize) {
     let fov: f32 = 60.0;
     let far_plane = 1000.0;
     let (m, config) = if reversed {
@@ -210,12 +225,8 @@ fn floor_fight(near: f32, relative_gap: f32, reversed: bool) -> (usize, usize) {
     } else {
         (projection(fov, near, far_plane), RasterConfig::default())
     };
-    let low: Vec<Vec3> = FLOOR
-        .iter()
-        .map(|p| Vec3::new(p.x, p.y, p.z * 5.0))
-        .collect();
-    let mut points = low.clone();
-    points.extend(low.iter().map(|p| *p * (1.0 - relative_gap)));
+    let mut points = floor.to_vec();
+    points.extend(floor.iter().map(|p| *p * (1.0 - relative_gap)));
     let positions = clip(m, &points);
     let triangles = [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
     let vis = Rasterizer::new(config).visibility(&positions, &triangles, SIZE, SIZE);
@@ -247,6 +258,35 @@ fn nearly_coplanar_planes_fight_at_a_large_far_near_ratio() {
     assert!(loose > 0 && tight == 0, "{rows:?}");
     assert!(rows.iter().all(|r| r.3 == 0 && r.2 == 0), "{rows:?}");
     assert!(rows.iter().all(|r| r.0 + r.1 < 200), "{rows:?}");
+}
+
+#[test]
+fn reversed_z_keeps_its_precision_on_a_floor_through_the_near_plane() {
+    // The floor (x in ±18) from 1 unit behind the eye to 205 in front: both
+    // triangles are clipped at the near plane and the guard band, so their
+    // pieces have vertices at depth 1 (reversed-Z) thousands of pixels
+    // off-screen, while the pixels' depths are near / distance, 5e-5 to
+    // 6e-3. Evaluated from such a vertex, the depth's rounding error is
+    // relative to 1, up to ~1e-4 of a pixel's own depth: with the plane
+    // evaluated from vertex 0 (the session-3 formula) the copy 1e-5 nearer
+    // lost to the floor on 834 of 4482 px, the copy 1e-4 nearer on 33.
+    // Evaluated from the vertex of the smallest depth (where vertex 0's is
+    // more than twice that), the error is relative to the pixels' depth and
+    // the copy wins everywhere.
+    let through: Vec<Vec3> = FLOOR
+        .iter()
+        .map(|p| Vec3::new(p.x * 3.0, p.y, if p.z > -2.0 { 1.0 } else { -205.0 }))
+        .collect();
+    for gap in [1e-4f32, 1e-5] {
+        let (reversed, n) = floor_copy_fight(&through, 0.01, gap, true);
+        let (standard, _) = floor_copy_fight(&through, 0.01, gap, false);
+        println!(
+            "floor through the near plane and a copy {gap:e} of its distance nearer, {n} px, \
+             px wrong: reversed-Z near 0.01: {reversed}; standard near 0.01, far 1000: {standard}"
+        );
+        assert!(n > 4000);
+        assert_eq!(reversed, 0, "gap {gap}");
+    }
 }
 
 #[test]

@@ -1686,32 +1686,38 @@ fn z_fighting_picture() {
     for case in 0..cases.len() {
         assert!(at(case, 0)[0] > 20_000, "{:?}", at(case, 0));
     }
-    // Coplanar duplicates with another triangulation: at near 0.1 and 1 the
-    // two interpolations round to the same f32 depth at every pixel, an
-    // exact tie that the first-drawn copy wins (clean, order-dependent by
-    // definition); at near 0.01 they differ by rounding and the duplicate
-    // speckles through, and reversed-Z, whose finer depths resolve the
-    // rounding differences, speckles more.
+    // Coplanar duplicates with another triangulation: a tie that only
+    // rounding decides. The two triangulations' snapped vertices are not
+    // coplanar (each moves up to 1/512 px), so their depth planes differ by
+    // up to ~1e-5 of the distance near the horizon. At near 0.1 and 1 the
+    // f32 depths round that away at every pixel, an exact tie that the
+    // first-drawn copy wins (clean, order-dependent by definition); at near
+    // 0.01 the duplicate speckles through, and reversed-Z, whose finer depths
+    // resolve the difference, shows it on about a third of the pixels.
     assert_eq!((wrong(0, 1), wrong(0, 2)), (0, 0), "{measured:?}");
     assert!(
-        wrong(0, 0) > 1000 && wrong(0, 3) > wrong(0, 0),
+        wrong(0, 0) > 100 && wrong(0, 3) > 10 * wrong(0, 0),
         "{measured:?}"
     );
-    // The decal 1e-4 above the floor: every setup loses it somewhere (near
-    // the horizon), standard depth at near 0.01 on by far the most pixels.
-    assert!((0..4).all(|setup| wrong(1, setup) > 0), "{measured:?}");
+    // The decal 1e-4 above the floor: every standard setup loses it somewhere
+    // (near the horizon), near 0.01 on by far the most pixels; reversed-Z
+    // keeps it everywhere.
+    assert!((0..3).all(|setup| wrong(1, setup) > 0), "{measured:?}");
     assert!(
         (1..4).all(|setup| 2 * wrong(1, setup) < wrong(1, 0)),
         "{measured:?}"
     );
+    assert_eq!(wrong(1, 3), 0, "{measured:?}");
     // 1e-5 nearer, the same pixels: near 0.01 loses most of the floor, near 1
-    // nothing. Reversed-Z loses much of it too: the two copies' vertices
-    // round to different 16.8 positions, and at a grazing angle a 1/512-px
-    // shift moves the depth plane by more than 1e-5 of the distance.
+    // and reversed-Z nothing. (Until session 4 reversed-Z lost 20 014 px
+    // here: the rasterizer evaluated each depth plane from vertex 0, which
+    // for the near-clipped pieces of the floor's first row is a vertex at
+    // depth 1 far off-screen, so the error was relative to 1, not to the
+    // pixels' depth of ~1e-3.)
     assert!(wrong(2, 0) > at(2, 0)[0] / 2, "{:?}", at(2, 0));
     assert!(wrong(2, 1) < wrong(2, 0) / 5, "{measured:?}");
     assert_eq!(wrong(2, 2), 0, "{measured:?}");
-    assert!(wrong(2, 3) > 1000, "{measured:?}");
+    assert_eq!(wrong(2, 3), 0, "{measured:?}");
     // The flicker of separated surfaces: where the result depends on the
     // draw order, standard depth at near 0.01 flickers on the most pixels.
     for case in 1..cases.len() {
@@ -1720,9 +1726,12 @@ fn z_fighting_picture() {
             "{measured:?}"
         );
     }
-    // Depth resolution: reversed-Z has the smallest median error, near 0.01
-    // the largest; every setup's 99th percentile is over 1e-4 (the grazing
-    // pixels near the horizon).
+    // Depth resolution against the unsnapped floor: reversed-Z has the
+    // smallest median error, near 0.01 the largest; every setup's 99th
+    // percentile is over 1e-4 (the grazing pixels near the horizon, where
+    // the 16.8 snapping of the vertices, not the depth format, sets the
+    // error: lucerna-raster's `depth_error_is_relative_to_the_pixels_depth`
+    // splits it by stage).
     assert!(
         resolution[3].0 < resolution[2].0 && resolution[2].0 < resolution[0].0,
         "{resolution:?}"

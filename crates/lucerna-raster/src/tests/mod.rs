@@ -1,6 +1,8 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
+mod depth;
 mod outcode;
 mod paths;
+mod resolve_rows;
 mod support;
 mod watertight;
