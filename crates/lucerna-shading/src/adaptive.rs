@@ -20,7 +20,22 @@
 //! between the vertices), which settles the small, smooth triangles of a
 //! fine mesh cheaply; where it does not apply or is too loose, the seven
 //! samples decide (vertices, edge midpoints, centroid, and the specular
-//! lobe against the normals' spread).
+//! lobe against the normals' spread). The rule covers every kind of light:
+//! directional, point, spot (inside, outside or across a smooth cone edge;
+//! a hard edge crossing the triangle falls back to the samples) and lights
+//! with a range (a triangle wholly inside or beyond it; one the range's
+//! end crosses falls back).
+//!
+//! Pixels of a decided triangle are written four lanes per encode; a run
+//! of eight lanes on one triangle is decided once.
+//!
+//! The samples' edge midpoints are not shared between the two triangles of
+//! an edge: the three midpoints and the centroid are one [`shade_x4`] call,
+//! which costs the same with one live lane as with four, so sharing would
+//! save no lighting, and it would need an edge table (a per-mesh
+//! adjacency, built and stored per frame or per scene) to find the shared
+//! cell. (The sample path decides 70 % of the decided triangles of the
+//! lat-long sphere at 512² at N = 32, 7 % at N = 96 and 4 % at N = 192.)
 //!
 //! [`Method::Adaptive`]: crate::Method::Adaptive
 //! [`RenderOptions::tolerance_codes`]: crate::RenderOptions::tolerance_codes
@@ -29,9 +44,9 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use std::sync::{LazyLock, OnceLock};
 use std::time::Instant;
 
-use glam::Vec3;
-use lucerna_raster::{Buffer2d, Rasterizer, Resolve, Visible};
-use lucerna_reflection::{Light, LightKind, Material, Specular, Vec3x4, shade_x4};
+use glam::{Vec3, Vec4};
+use lucerna_raster::{Buffer2d, ROW_LANES, Rasterizer, Resolve, Visible, VisibleRow};
+use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, Vec3x4, shade_x4};
 use rayon::prelude::*;
 
 use crate::render::{PixelSink, ShadeContext, ms_since};
@@ -321,9 +336,6 @@ struct FrameBudget<'v> {
     sampled_codes: f32,
     /// [`ReachingLights::skipped_linear`].
     skipped_linear: f32,
-    /// Whether [`gouraud_error_bound`] can apply to this frame's lights
-    /// (no spot light, no light with a range).
-    bounded_lights: bool,
 }
 
 impl ShadeContext<'_, '_> {
@@ -366,11 +378,6 @@ impl ShadeContext<'_, '_> {
                 .collect(),
             sampled_codes: tuning.sampled_share * self.tolerance_codes,
             skipped_linear: reaching.skipped_linear,
-            bounded_lights: reaching.lights.iter().all(|l| match l.kind() {
-                LightKind::Directional { .. } => true,
-                LightKind::Point { attenuation, .. } => attenuation.range().is_none(),
-                LightKind::Spot { .. } => false,
-            }),
         };
         // One byte per triangle (a zeroed allocation: `UNDECIDED` is 0).
         let decisions: Vec<AtomicU8> = (0..g.triangles.len())
@@ -481,9 +488,8 @@ impl ShadeContext<'_, '_> {
                 .get_or_init(|| self.lit(material, g.world_position[i], g.world_normal[i]))
         });
         let lobe = budget.lobes[material_index(g.materials.as_slice(), material)];
-        if budget.bounded_lights
-            && let Some(decision) =
-                self.decide_from_vertices(material, &lobe, position, normal, vertex, budget)
+        if let Some(decision) =
+            self.decide_from_vertices(material, &lobe, position, normal, vertex, budget)
         {
             return decision;
         }
@@ -661,25 +667,208 @@ const BOUNDED_SUBTENSE: f32 = 0.25;
 /// segment (a third-order term at these spreads).
 const TAYLOR_SLACK: f32 = 1.1;
 
+/// A light's falloff on one triangle (distance attenuation, range window
+/// and spot cone together), as [`gouraud_error_bound`] needs it: an upper
+/// bound of its value on the triangle, and bounds of its first and second
+/// derivatives along any segment inside the triangle (parameter 0 … 1),
+/// both relative to that value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Falloff {
+    /// At least the falloff's largest value on the triangle.
+    max: f32,
+    /// `A₁ ≥ max |F'| / max`.
+    slope: f32,
+    /// `A₂ ≥ max |F''| / max`.
+    curvature: f32,
+}
+
+impl Falloff {
+    /// A constant factor `max`.
+    const fn constant(max: f32) -> Falloff {
+        Falloff {
+            max,
+            slope: 0.0,
+            curvature: 0.0,
+        }
+    }
+
+    /// The product `F·G` (the product rule on the relative bounds).
+    fn times(self, other: Falloff) -> Falloff {
+        Falloff {
+            max: self.max * other.max,
+            slope: self.slope + other.slope,
+            curvature: self.curvature + 2.0 * self.slope * other.slope + other.curvature,
+        }
+    }
+}
+
+/// What a light's falloff does on one triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FalloffOn {
+    /// Bounded as given.
+    Bounded(Falloff),
+    /// Zero everywhere on the triangle: the light adds nothing there.
+    Dark,
+    /// A kink or a step inside the triangle (the range's cut-off, a hard
+    /// cone edge): no Taylor bound.
+    Unbounded,
+}
+
+/// Whether [`gouraud_error_bound`] counts the derivatives of the range
+/// window and the spot cone (the tests' broken variant leaves them out).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ShapeTerms {
+    /// The bound as documented.
+    Counted,
+    /// Window and cone taken as constant at their largest value: a
+    /// deliberately broken bound, for the negative test.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Ignored,
+}
+
+/// The distance attenuation with its range window on a triangle whose
+/// points lie between `nearest` and `farthest` from the light, with
+/// segments at most `segment` long (`psi` = `segment / nearest`).
+///
+/// `1/D(d)`, `D = a + b·d + c·d²`: in `d`, `r₁ = |(1/D)'/(1/D)| = D'/D`,
+/// at most `(b + 2c·far)/D(near)` and at most `2/d`, and
+/// `|(1/D)''/(1/D)| = |2r₁² − 2c/D| ≤ r₂ = max(2r₁², 2c/D(near))`; along a
+/// segment `|d'| ≤ L` and `d'' = (L² − d'²)/d`, so `A₁ = r₁·L` and
+/// `A₂ = max(r₂, r₁/near)·L²` (at most `2ψ` and `8ψ²`). The window
+/// `w = 1 − (d/R)⁴` (inside the range; 0 beyond it, a kink at `R`) has
+/// `|w'| ≤ 4q³·L/R` and `|w''| ≤ 12q²·(L/R)²` with `q = farthest / R`; its
+/// value is bounded by 1, so these are also its relative bounds.
+fn attenuation_falloff(
+    attenuation: &Attenuation,
+    nearest: f32,
+    farthest: f32,
+    segment: f32,
+    psi: f32,
+    shape_terms: ShapeTerms,
+) -> FalloffOn {
+    let denominator = attenuation.constant()
+        + attenuation.linear() * nearest
+        + attenuation.quadratic() * nearest * nearest;
+    let r1 = ((attenuation.linear() + 2.0 * attenuation.quadratic() * farthest) / denominator)
+        .min(2.0 / nearest);
+    let r2 = (2.0 * r1 * r1).max(2.0 * attenuation.quadratic() / denominator);
+    let inverse = Falloff {
+        // With a range, `factor` includes the window's value at `nearest`.
+        max: attenuation.factor(nearest),
+        slope: (r1 * segment).min(2.0 * psi),
+        curvature: (r2.max(r1 / nearest) * segment * segment).min(8.0 * psi * psi),
+    };
+    let Some(range) = attenuation.range() else {
+        return FalloffOn::Bounded(inverse);
+    };
+    if nearest >= range {
+        return FalloffOn::Dark;
+    }
+    if farthest >= range {
+        return FalloffOn::Unbounded;
+    }
+    if shape_terms == ShapeTerms::Ignored {
+        return FalloffOn::Bounded(inverse);
+    }
+    // The window's derivatives are bounded relative to 1, not to its value
+    // at `nearest` (which may be near 0): `1/D(near)` times them.
+    let q = farthest / range;
+    let along = segment / range;
+    let window = Falloff {
+        max: 1.0,
+        slope: 4.0 * q * q * q * along,
+        curvature: 12.0 * q * q * along * along,
+    };
+    FalloffOn::Bounded(
+        Falloff {
+            max: 1.0 / denominator,
+            ..inverse
+        }
+        .times(window),
+    )
+}
+
+/// Margin, in the cosine of the angle to a spot's axis, by which a
+/// triangle must clear a cone boundary to count as inside or outside it
+/// (covers the rounding of the reflection crate's own cone test).
+const CONE_MARGIN: f32 = 1e-5;
+
+/// The spot cone's factor on a triangle whose points are seen from the
+/// light within `half_angle` of `from_light` (the unit direction from the
+/// light to the centroid), at distances of at least `nearest`, with
+/// segments `psi = segment / nearest` of it.
+///
+/// The factor is `S(u)`, `u = (cos φ − cos outer)·k` clamped to [0, 1],
+/// `S = 3u² − 2u³`: C¹ with `|S'| ≤ 1.5` and `|S''| ≤ 6` (also across
+/// u = 0 and 1, where S' vanishes, so Taylor's bound holds across the
+/// smooth edge). Along a segment, `|(cos φ)'| ≤ ψ` and `|(cos φ)''| ≤ 3ψ²`
+/// (the unit vector to a point moving on a line), so `|s'| ≤ 1.5·k·ψ` and
+/// `|s''| ≤ (6k² + 4.5k)·ψ²`. A hard edge (`inner == outer`) is a step: no
+/// bound where the triangle straddles it.
+fn cone_falloff(
+    from_light: Vec3,
+    axis: Vec3,
+    inner_angle: f32,
+    outer_angle: f32,
+    half_angle: f32,
+    psi: f32,
+    shape_terms: ShapeTerms,
+) -> FalloffOn {
+    let cos_centre = from_light.dot(axis).clamp(-1.0, 1.0);
+    let sin_centre = (1.0 - cos_centre * cos_centre).max(0.0).sqrt();
+    let (sin_half, cos_half) = half_angle.sin_cos();
+    // cos of the largest and the smallest angle to the axis on the triangle.
+    let cos_widest = cos_centre * cos_half - sin_centre * sin_half;
+    let cos_narrowest = if sin_centre <= sin_half && cos_centre > 0.0 {
+        1.0
+    } else {
+        cos_centre * cos_half + sin_centre * sin_half
+    };
+    let cos_outer = outer_angle.cos();
+    if cos_narrowest < cos_outer - CONE_MARGIN {
+        return FalloffOn::Dark;
+    }
+    let band = inner_angle.cos() - cos_outer;
+    if cos_widest >= inner_angle.cos() + CONE_MARGIN {
+        // Inside the inner cone everywhere: the factor is 1.
+        return FalloffOn::Bounded(Falloff::constant(1.0));
+    }
+    let k = 1.0 / band;
+    if !(band > 0.0 && k.is_finite()) {
+        // A hard edge crosses the triangle.
+        return FalloffOn::Unbounded;
+    }
+    FalloffOn::Bounded(match shape_terms {
+        ShapeTerms::Counted => Falloff {
+            max: 1.0,
+            slope: 1.5 * k * psi,
+            curvature: (6.0 * k * k + 4.5 * k) * psi * psi,
+        },
+        ShapeTerms::Ignored => Falloff::constant(1.0),
+    })
+}
+
 /// An upper bound, per channel in linear light, on |Phong − Gouraud| (both
 /// before clamping) anywhere on the triangle, from its vertex data alone:
-/// `None` where the bound does not apply (a spot light or a light with a
-/// range, normals not unit or spread wider than [`BOUNDED_COS_SPREAD`], a
-/// triangle subtending more than [`BOUNDED_SUBTENSE`] from a light or the
-/// eye, a diffuse terminator crossing it, a Blinn half vector near zero).
+/// `None` where the bound does not apply (normals not unit or spread wider
+/// than [`BOUNDED_COS_SPREAD`], a triangle subtending more than
+/// [`BOUNDED_SUBTENSE`] from a light or the eye, a diffuse terminator, a
+/// light's range or a hard spot edge crossing it, a Blinn half vector near
+/// zero).
 ///
-/// Per light and term `T = c·att(p)·g(θ)` (`g = cos θ` for diffuse,
-/// `cos^α θ` for specular), Taylor's theorem on the triangle gives
-/// `|T − I T| ≤ ½ max |T''|` with the second derivative taken along any
-/// segment from a point to a vertex (parameter 0 … 1), and
-/// `|T''| ≤ c·att_max·(A₂ + 2·A₁·G₁·Θ + M·Θ²)`: `Θ` the most the lobe's
-/// angle can change along such a segment (normals spread `s` from their
-/// mean: 2s, `r·v` doubles it; plus the triangle's subtense `ψ` from the
-/// light and the eye), `A₁ = ψ`-scaled `|att'/att| ≤ 2/d`,
-/// `A₂ = 8·(L/d)²` from `|att''/att| ≤ 8/d²`, `G₁ = max |g'|` (1, or
-/// `√α`), `M = max |g''|` (1, or `α` for `α ≥ 2`). The specular term is
-/// also bounded by its largest value on the triangle (Phong's and
-/// Gouraud's are both between 0 and it), whichever is smaller.
+/// Per light and term `T = c·F(p)·g(θ)` (`g = cos θ` for diffuse,
+/// `cos^α θ` for specular, `F` the light's falloff: [`Falloff`]), Taylor's
+/// theorem on the triangle gives `|T − I T| ≤ ½ max |T''|` with the second
+/// derivative taken along any segment from a point to a vertex (parameter
+/// 0 … 1), and `|T''| ≤ c·F_max·(A₂ + 2·A₁·G₁·Θ + M·Θ²)`: `Θ` the most the
+/// lobe's angle can change along such a segment (normals spread `s` from
+/// their mean: 2s, `r·v` doubles it; plus the triangle's subtense `ψ` from
+/// the light and the eye), `A₁`, `A₂` the falloff's relative first and
+/// second derivatives ([`attenuation_falloff`], [`cone_falloff`]; 0 for a
+/// directional light), `G₁ = max |g'|` (1, or `√α`), `M = max |g''|` (1,
+/// or `α` for `α ≥ 2`). The specular term is also bounded by its largest
+/// value on the triangle (Phong's and Gouraud's are both between 0 and
+/// it), whichever is smaller.
 pub(crate) fn gouraud_error_bound(
     material: &Material,
     lobe: &Lobe,
@@ -688,6 +877,30 @@ pub(crate) fn gouraud_error_bound(
     eye: Vec3,
     position: [Vec3; 3],
     normal: [Vec3; 3],
+) -> Option<Vec3> {
+    error_bound(
+        material,
+        lobe,
+        lights,
+        specular,
+        eye,
+        position,
+        normal,
+        ShapeTerms::Counted,
+    )
+}
+
+/// [`gouraud_error_bound`], or with `shape_terms` its broken variant.
+#[allow(clippy::too_many_arguments)]
+fn error_bound(
+    material: &Material,
+    lobe: &Lobe,
+    lights: &[Light],
+    specular: Specular,
+    eye: Vec3,
+    position: [Vec3; 3],
+    normal: [Vec3; 3],
+    shape_terms: ShapeTerms,
 ) -> Option<Vec3> {
     for n in normal {
         if (n.length_squared() - 1.0).abs() > 1e-3 {
@@ -723,31 +936,66 @@ pub(crate) fn gouraud_error_bound(
     };
     let mut error = Vec3::ZERO;
     for light in lights {
-        let (to_light, att_max, light_subtense, a1, a2) = match *light.kind() {
-            LightKind::Directional { direction } => (-direction, 1.0, 0.0, 0.0, 0.0),
+        let (to_light, light_subtense, falloff) = match *light.kind() {
+            LightKind::Directional { direction } => (-direction, 0.0, Falloff::constant(1.0)),
             LightKind::Point {
                 position: at,
                 attenuation,
+            }
+            | LightKind::Spot {
+                position: at,
+                attenuation,
+                ..
             } => {
-                if attenuation.range().is_some() {
-                    return None;
-                }
                 let distance = at.distance(centroid);
                 let nearest = distance - radius;
                 if nearest <= 0.0 || segment > BOUNDED_SUBTENSE * nearest {
                     return None;
                 }
                 let psi = segment / nearest;
-                (
-                    (at - centroid) / distance,
-                    attenuation.factor(nearest),
+                let to_light = (at - centroid) / distance;
+                let farthest = distance + radius;
+                let mut falloff = match attenuation_falloff(
+                    &attenuation,
+                    nearest,
+                    farthest,
+                    segment,
                     psi,
-                    2.0 * psi,
-                    8.0 * psi * psi,
-                )
+                    shape_terms,
+                ) {
+                    FalloffOn::Bounded(falloff) => falloff,
+                    FalloffOn::Dark => continue,
+                    FalloffOn::Unbounded => return None,
+                };
+                if let LightKind::Spot {
+                    direction,
+                    inner_angle,
+                    outer_angle,
+                    ..
+                } = *light.kind()
+                {
+                    match cone_falloff(
+                        -to_light,
+                        direction,
+                        inner_angle,
+                        outer_angle,
+                        radius / nearest,
+                        psi,
+                        shape_terms,
+                    ) {
+                        FalloffOn::Bounded(cone) => falloff = falloff.times(cone),
+                        FalloffOn::Dark => continue,
+                        FalloffOn::Unbounded => return None,
+                    }
+                }
+                (to_light, psi, falloff)
             }
-            LightKind::Spot { .. } => return None,
         };
+        let Falloff {
+            max: att_max,
+            slope: a1,
+            curvature: a2,
+        } = falloff;
         // Diffuse: the angle between normal and light moves at most this far
         // from the centroid's anywhere on the triangle.
         let cos_centroid = mean_normal.dot(to_light);
@@ -900,30 +1148,31 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
                 Decision::Phong => {
                     // Bit-identical to `pixel_color` lane by lane.
                     let colors = self.context.pixel_colors_x4(visible);
-                    for (slot, color) in out.iter_mut().zip(colors) {
-                        *slot = self.sink.pixel(color);
-                    }
+                    out[..4].copy_from_slice(&self.sink.pixels_x4(Vec3x4::from_array(colors)));
                 }
                 Decision::Flat => {
                     let [a, b, c] = self.vertex_colors(first.triangle);
                     out[..4].fill(self.sink.pixel((a + b + c) / 3.0));
                 }
                 Decision::Gouraud => {
-                    let [a, b, c] = self.vertex_colors(first.triangle);
-                    for (slot, v) in out.iter_mut().zip(visible.iter().flatten()) {
-                        let w = v.barycentric;
-                        *slot = self.sink.pixel(a * w.x + b * w.y + c * w.z);
-                    }
+                    let weights = [0, 1, 2].map(|i| {
+                        Vec4::from_array(visible.map(|v| v.map_or(0.0, |v| v.barycentric[i])))
+                    });
+                    let colors = self.vertex_colors(first.triangle);
+                    out[..4].copy_from_slice(&self.sink.pixels_x4(gouraud_x4(colors, weights)));
                 }
             }
             return;
         }
+        // Mixed lanes: each its decided colour or, lit per pixel, Phong's
+        // (bit-identical to `pixel_color` lane by lane); one encode of four.
+        let mut colors = [Vec3::ZERO; 4];
         let mut per_pixel: [Option<Visible>; 4] = [None; 4];
         let mut any = false;
-        for (k, slot) in out.iter_mut().enumerate().take(4) {
+        for (k, color) in colors.iter_mut().enumerate() {
             if let Some(v) = &visible[k] {
                 match self.decided_color(v) {
-                    Some(color) => *slot = self.sink.pixel(color),
+                    Some(decided) => *color = decided,
                     None => {
                         per_pixel[k] = Some(*v);
                         any = true;
@@ -932,14 +1181,88 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
             }
         }
         if any {
-            // Bit-identical to `pixel_color` lane by lane.
-            let colors = self.context.pixel_colors_x4(&per_pixel);
-            for (k, slot) in out.iter_mut().enumerate().take(4) {
+            let lit = self.context.pixel_colors_x4(&per_pixel);
+            for (k, color) in colors.iter_mut().enumerate() {
                 if per_pixel[k].is_some() {
-                    *slot = self.sink.pixel(colors[k]);
+                    *color = lit[k];
                 }
             }
         }
+        let pixels = self.sink.pixels_x4(Vec3x4::from_array(colors));
+        for (k, slot) in out.iter_mut().enumerate().take(4) {
+            if visible[k].is_some() {
+                *slot = pixels[k];
+            }
+        }
+    }
+
+    /// A run of eight lanes on one front-facing triangle is decided once and,
+    /// flat or Gouraud, written from the row's lanes directly (no
+    /// [`Visible`] per pixel, four lanes per encode); Phong rows and rows of
+    /// several triangles go half by half through
+    /// [`resolve_x4`](Self::resolve_x4). The same pixels either way.
+    #[inline(always)]
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
+        let front = !self.context.two_sided || row.front_facing & row.mask == row.mask;
+        let decided = if row.one_triangle && front {
+            Some(self.decision(row.triangle[0]))
+        } else {
+            None
+        };
+        match decided {
+            Some(Decision::Flat) => {
+                let [a, b, c] = self.vertex_colors(row.triangle[0]);
+                let pixel = self.sink.pixel((a + b + c) / 3.0);
+                for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+                    if row.mask & (1 << k) != 0 {
+                        *slot = pixel;
+                    }
+                }
+            }
+            Some(Decision::Gouraud) => {
+                let colors = self.vertex_colors(row.triangle[0]);
+                for h in 0..2 {
+                    let mask = (row.mask >> (4 * h)) & 0xf;
+                    if mask == 0 {
+                        continue;
+                    }
+                    let weights = [0, 1, 2].map(|i| row.barycentric[i][h]);
+                    let pixels = self.sink.pixels_x4(gouraud_x4(colors, weights));
+                    for (j, slot) in out.iter_mut().skip(4 * h).take(4).enumerate() {
+                        if mask & (1 << j) != 0 {
+                            *slot = pixels[j];
+                        }
+                    }
+                }
+            }
+            Some(Decision::Phong) | None => {
+                for h in 0..2 {
+                    let start = 4 * h;
+                    let end = (start + 4).min(out.len());
+                    if (row.mask >> start) & 0xf == 0 || start >= end {
+                        continue;
+                    }
+                    self.resolve_x4(x + start as u32, y, &row.quad(h), &mut out[start..end]);
+                }
+            }
+        }
+    }
+}
+
+/// Gouraud's colour at four pixels of one triangle: the vertex `colors`
+/// weighted by `weights[i]` (vertex `i`'s barycentric per lane), in the
+/// order of `a·w.x + b·w.y + c·w.z` per channel, so each lane has the bits
+/// of the per-pixel path.
+#[inline(always)]
+fn gouraud_x4(colors: [Vec3; 3], weights: [Vec4; 3]) -> Vec3x4 {
+    let [a, b, c] = colors;
+    let channel = |a: f32, b: f32, c: f32| {
+        Vec4::splat(a) * weights[0] + Vec4::splat(b) * weights[1] + Vec4::splat(c) * weights[2]
+    };
+    Vec3x4 {
+        x: channel(a.x, b.x, c.x),
+        y: channel(a.y, b.y, c.y),
+        z: channel(a.z, b.z, c.z),
     }
 }
 
@@ -1000,11 +1323,27 @@ mod tests {
     use lucerna_reflection::{Attenuation, shade};
     use proptest::prelude::*;
     use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    use std::cell::RefCell;
+    use std::collections::HashMap;
+
+    /// The kinds of light the cases draw from.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    enum Kind {
+        Directional,
+        Point,
+        /// A point light with a range near the triangle's distance.
+        Ranged,
+        /// A spot light with a smooth edge (inner < outer).
+        SmoothSpot,
+        /// A spot light with a hard edge (inner = outer).
+        HardSpot,
+    }
 
     /// One random configuration: a small triangle on the unit sphere with
-    /// jittered normals, a point or directional light, an eye, a material.
+    /// jittered normals, a light of one [`Kind`], an eye, a material.
     #[derive(Clone, Debug)]
     struct Case {
+        kind: Kind,
         position: [Vec3; 3],
         normal: [Vec3; 3],
         light: Light,
@@ -1017,34 +1356,123 @@ mod tests {
         Vec3::from_array(v).normalize_or(Vec3::Z)
     }
 
+    /// The light of a case at `distance` along `to_light` from the
+    /// triangle's `centre`: `range_share` scales the range (a share of the
+    /// distance), `outer` / `inner_share` shape the cone, whose axis is
+    /// turned off the triangle by `axis_offset` (a share of `outer`) along
+    /// `sideways`.
+    #[allow(clippy::too_many_arguments)]
+    fn light_of(
+        kind: Kind,
+        centre: Vec3,
+        to_light: Vec3,
+        distance: f32,
+        range_share: f32,
+        outer: f32,
+        inner_share: f32,
+        axis_offset: f32,
+        sideways: Vec3,
+    ) -> Light {
+        let position = centre + to_light * distance;
+        let attenuation = Attenuation::new(1.0, 0.09, 0.032).unwrap();
+        let axis = {
+            let onto = -to_light;
+            let side =
+                (sideways - onto * sideways.dot(onto)).normalize_or(onto.any_orthonormal_vector());
+            let turn = axis_offset * outer;
+            onto * turn.cos() + side * turn.sin()
+        };
+        let spot = |inner_angle: f32| LightKind::Spot {
+            position,
+            direction: axis,
+            attenuation,
+            inner_angle,
+            outer_angle: outer,
+        };
+        let kind = match kind {
+            Kind::Directional => LightKind::Directional {
+                direction: -to_light,
+            },
+            Kind::Point => LightKind::Point {
+                position,
+                attenuation,
+            },
+            Kind::Ranged => LightKind::Point {
+                position,
+                attenuation: attenuation.with_range(range_share * distance).unwrap(),
+            },
+            Kind::SmoothSpot => spot(inner_share * outer),
+            Kind::HardSpot => spot(outer),
+        };
+        Light::new(kind, Vec3::splat(0.1), Vec3::splat(1.6), Vec3::splat(1.6)).unwrap()
+    }
+
+    /// Where the lights of [`cases_with`] put their range and cone.
+    #[derive(Clone, Debug)]
+    struct Placement {
+        /// The range, as a share of the light's distance to the triangle.
+        range_share: std::ops::Range<f32>,
+        /// The cone's outer half-angle, radians.
+        outer: std::ops::Range<f32>,
+        /// The inner half-angle as a share of the outer one.
+        inner_share: std::ops::Range<f32>,
+        /// The axis's angle off the triangle, as a share of the outer one.
+        axis_offset: std::ops::Range<f32>,
+    }
+
+    /// Anywhere: inside, outside and across range and cone.
     fn cases() -> impl Strategy<Value = Case> {
+        cases_with(Placement {
+            range_share: 1.0..1.6,
+            outer: 0.05..1.5,
+            inner_share: 0.0..0.9,
+            axis_offset: 0.0..1.3,
+        })
+    }
+
+    /// Near the range's end and in the cone's smooth edge, where the window
+    /// and the cone change fastest.
+    fn edge_cases() -> impl Strategy<Value = Case> {
+        cases_with(Placement {
+            range_share: 1.0..1.15,
+            outer: 0.05..0.6,
+            inner_share: 0.3..0.95,
+            axis_offset: 0.5..1.0,
+        })
+    }
+
+    fn cases_with(placement: Placement) -> impl Strategy<Value = Case> {
         let direction = || prop::array::uniform3(-1.0f32..1.0);
+        let kind = prop::sample::select(vec![
+            Kind::Directional,
+            Kind::Point,
+            Kind::Ranged,
+            Kind::SmoothSpot,
+            Kind::HardSpot,
+        ]);
+        let light = (
+            kind,
+            placement.range_share,
+            placement.outer,
+            placement.inner_share,
+            placement.axis_offset,
+            direction(),
+        );
         (
-            direction(),
-            prop::array::uniform3(direction()),
-            prop::array::uniform3(direction()),
-            0.002f32..0.12,
-            direction(),
-            1.5f32..6.0,
-            any::<bool>(),
-            direction(),
-            0.0f32..1.0,
-            1.0f32..300.0,
-            any::<bool>(),
+            (
+                direction(),
+                prop::array::uniform3(direction()),
+                prop::array::uniform3(direction()),
+                0.002f32..0.12,
+            ),
+            (direction(), 1.5f32..6.0, light),
+            (direction(), 0.0f32..1.0, 1.0f32..300.0, any::<bool>()),
         )
             .prop_map(
                 |(
-                    centre,
-                    offsets,
-                    jitter,
-                    size,
-                    to_light,
-                    distance,
-                    point,
-                    to_eye,
-                    ks,
-                    alpha,
-                    blinn,
+                    (centre, offsets, jitter, size),
+                    (to_light, distance, (kind, range_share, outer, inner_share, offset, side)),
+                    (to_eye, ks, alpha, blinn),
                 )| {
                     let centre = unit(centre);
                     let position =
@@ -1054,27 +1482,22 @@ mod tests {
                     for (n, j) in normal.iter_mut().zip(jitter) {
                         *n = (*n + Vec3::from_array(j) * (0.5 * size)).normalize();
                     }
-                    let light_direction = unit(to_light);
-                    let kind = if point {
-                        LightKind::Point {
-                            position: light_direction * distance,
-                            attenuation: Attenuation::new(1.0, 0.09, 0.032).unwrap(),
-                        }
-                    } else {
-                        LightKind::Directional {
-                            direction: -light_direction,
-                        }
-                    };
+                    let light = light_of(
+                        kind,
+                        centre,
+                        unit(to_light),
+                        distance,
+                        range_share,
+                        outer,
+                        inner_share,
+                        offset,
+                        Vec3::from_array(side),
+                    );
                     Case {
+                        kind,
                         position,
                         normal,
-                        light: Light::new(
-                            kind,
-                            Vec3::splat(0.1),
-                            Vec3::splat(1.6),
-                            Vec3::splat(1.6),
-                        )
-                        .unwrap(),
+                        light,
                         eye: (centre + unit(to_eye)).normalize() * (distance * 0.8 + 0.5),
                         material: Material::new(
                             Vec3::splat(0.08),
@@ -1113,6 +1536,19 @@ mod tests {
         worst
     }
 
+    fn bound_with(case: &Case, shape_terms: ShapeTerms) -> Option<Vec3> {
+        error_bound(
+            &case.material,
+            &Lobe::new(&case.material, case.specular, LOBE_FRACTION),
+            &[case.light],
+            case.specular,
+            case.eye,
+            case.position,
+            case.normal,
+            shape_terms,
+        )
+    }
+
     fn bound(case: &Case) -> Option<Vec3> {
         gouraud_error_bound(
             &case.material,
@@ -1133,25 +1569,61 @@ mod tests {
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[6; 32]))
     }
 
-    #[test]
-    fn the_vertex_bound_holds_on_every_grid_point() {
-        let applied = std::cell::Cell::new(0u32);
-        runner(400)
-            .run(&cases(), |case| {
+    /// Random cases per run of the bound tests.
+    const CASES: u32 = 1000;
+
+    /// Whether `measured` stays within `bound` (with f32 rounding slack).
+    fn holds(measured: Vec3, bound: Vec3) -> bool {
+        measured.cmple(bound + Vec3::splat(2e-6)).all()
+    }
+
+    /// How often the bound applied per [`Kind`] (by name), and to how many
+    /// cases with a measured error above 1e-4; fails on the first case
+    /// whose measured error exceeds its bound.
+    fn check_bound(strategy: impl Strategy<Value = Case>) -> (HashMap<String, u32>, u32) {
+        let applied = RefCell::new(HashMap::<String, u32>::new());
+        let lit = std::cell::Cell::new(0u32);
+        runner(CASES)
+            .run(&strategy, |case| {
                 if let Some(bound) = bound(&case) {
-                    applied.set(applied.get() + 1);
+                    *applied
+                        .borrow_mut()
+                        .entry(format!("{:?}", case.kind))
+                        .or_default() += 1;
                     let measured = measured_error(&case);
+                    if measured.max_element() > 1e-4 {
+                        lit.set(lit.get() + 1);
+                    }
                     prop_assert!(
-                        measured.cmple(bound + Vec3::splat(2e-6)).all(),
+                        holds(measured, bound),
                         "measured {measured} > bound {bound} for {case:?}"
                     );
                 }
                 Ok(())
             })
             .unwrap();
-        // The rule must apply to most of these small triangles.
-        let applied = applied.get();
-        assert!(applied > 200, "applied to {applied} of 400");
+        (applied.into_inner(), lit.get())
+    }
+
+    #[test]
+    fn the_vertex_bound_holds_on_every_grid_point() {
+        for (name, (applied, lit)) in [
+            ("anywhere", check_bound(cases())),
+            ("at the edges", check_bound(edge_cases())),
+        ] {
+            println!(
+                "{name}: the bound applied to {applied:?} of {CASES}, {lit} with an error above 1e-4"
+            );
+            // The rule must apply to most of these small triangles, to every
+            // kind of light, and to many lit ones (not only dark sides).
+            let total: u32 = applied.values().sum();
+            assert!(total > CASES / 2, "{name}: {applied:?}");
+            for kind in ["Directional", "Point", "Ranged", "SmoothSpot", "HardSpot"] {
+                let count = applied.get(kind).copied().unwrap_or(0);
+                assert!(count > 30, "{name}, {kind}: {applied:?}");
+            }
+            assert!(lit > CASES / 5, "{name}: {lit}");
+        }
     }
 
     /// The negative control: the bound of the same triangle without its
@@ -1160,7 +1632,7 @@ mod tests {
     #[test]
     fn the_bound_without_its_specular_terms_is_exceeded() {
         let exceeded = std::cell::Cell::new(0u32);
-        let result = runner(400).run(&cases(), |case| {
+        let result = runner(CASES).run(&cases(), |case| {
             let matte = Material::new(
                 case.material.ka(),
                 case.material.kd(),
@@ -1175,9 +1647,7 @@ mod tests {
             };
             if bound(&case).is_some()
                 && let Some(diffuse) = bound(&diffuse_only)
-                && !measured_error(&case)
-                    .cmple(diffuse + Vec3::splat(2e-6))
-                    .all()
+                && !holds(measured_error(&case), diffuse)
             {
                 exceeded.set(exceeded.get() + 1);
             }
@@ -1185,5 +1655,213 @@ mod tests {
         });
         assert!(result.is_ok());
         assert!(exceeded.get() > 0, "the diffuse-only bound always held");
+    }
+
+    /// The case with only what a range window changes: one normal (the
+    /// mean), no specular, and (for a ranged light) attenuation by the
+    /// window alone, so that the other terms of the bound are small.
+    fn window_only(case: &Case) -> Case {
+        let mean = (case.normal[0] + case.normal[1] + case.normal[2]).normalize();
+        let light = match *case.light.kind() {
+            LightKind::Point {
+                position,
+                attenuation,
+            } if attenuation.range().is_some() => Light::new(
+                LightKind::Point {
+                    position,
+                    attenuation: Attenuation::NONE
+                        .with_range(attenuation.range().unwrap())
+                        .unwrap(),
+                },
+                case.light.ambient(),
+                case.light.diffuse(),
+                case.light.specular(),
+            )
+            .unwrap(),
+            _ => case.light,
+        };
+        Case {
+            normal: [mean; 3],
+            light,
+            material: Material::new(
+                case.material.ka(),
+                case.material.kd(),
+                Vec3::ZERO,
+                case.material.shininess(),
+                Vec3::ZERO,
+            )
+            .unwrap(),
+            ..case.clone()
+        }
+    }
+
+    #[test]
+    fn the_vertex_bound_holds_where_only_the_window_changes() {
+        let (applied, lit) = check_bound(edge_cases().prop_map(|c| window_only(&c)));
+        println!("window only: the bound applied to {applied:?} of {CASES}, {lit} lit");
+        assert!(
+            applied.get("Ranged").copied().unwrap_or(0) > 30,
+            "{applied:?}"
+        );
+    }
+
+    /// The negative control of the falloff terms: with the range window and
+    /// the spot cone taken as constant at their largest value (their
+    /// derivatives left out) the bound is exceeded by ranged and by
+    /// smooth-edged spot lights, so those terms are needed and the checks
+    /// above can fail on them.
+    #[test]
+    fn the_bound_without_its_window_and_cone_terms_is_exceeded() {
+        let exceeded = RefCell::new(HashMap::<String, u32>::new());
+        let result = runner(CASES).run(&edge_cases(), |case| {
+            for case in [case.clone(), window_only(&case)] {
+                if bound(&case).is_some()
+                    && let Some(broken) = bound_with(&case, ShapeTerms::Ignored)
+                    && !holds(measured_error(&case), broken)
+                {
+                    *exceeded
+                        .borrow_mut()
+                        .entry(format!("{:?}", case.kind))
+                        .or_default() += 1;
+                }
+            }
+            Ok(())
+        });
+        assert!(result.is_ok());
+        let exceeded = exceeded.into_inner();
+        println!("the broken bound was exceeded by {exceeded:?}");
+        for kind in ["Ranged", "SmoothSpot"] {
+            assert!(
+                exceeded.get(kind).copied().unwrap_or(0) >= 5,
+                "{kind}: {exceeded:?}"
+            );
+        }
+        // Without a window or a cone the two variants are the same bound.
+        for kind in ["Directional", "Point", "HardSpot"] {
+            assert_eq!(exceeded.get(kind), None, "{exceeded:?}");
+        }
+    }
+
+    /// A fine sphere under a smooth-edged spot whose edge crosses it and a
+    /// point light whose range ends on it, for the end-to-end check.
+    fn spot_and_range_scene() -> crate::Scene {
+        let attenuation = Attenuation::new(1.0, 0.09, 0.032).unwrap();
+        let spot_at = Vec3::new(1.5, 1.5, 3.0);
+        let spot = Light::new(
+            LightKind::Spot {
+                position: spot_at,
+                direction: Vec3::new(0.3, -0.2, 0.0) - spot_at,
+                attenuation,
+                inner_angle: 0.12,
+                outer_angle: 0.26,
+            },
+            Vec3::splat(0.1),
+            Vec3::splat(1.4),
+            Vec3::splat(1.4),
+        )
+        .unwrap();
+        let ranged = Light::new(
+            LightKind::Point {
+                position: Vec3::new(-2.0, 0.5, 1.5),
+                attenuation: attenuation.with_range(2.9).unwrap(),
+            },
+            Vec3::ZERO,
+            Vec3::new(0.5, 0.7, 1.2),
+            Vec3::new(0.5, 0.7, 1.2),
+        )
+        .unwrap();
+        crate::Scene {
+            objects: vec![crate::Object {
+                name: "sphere".to_owned(),
+                mesh: lucerna_mesh::shapes::uv_sphere(1.0, 256, 128),
+                material: Material::new(
+                    Vec3::splat(0.05),
+                    Vec3::new(0.7, 0.45, 0.3),
+                    Vec3::splat(0.5),
+                    40.0,
+                    Vec3::ZERO,
+                )
+                .unwrap(),
+                world_from_object: glam::Mat4::IDENTITY,
+            }],
+            lights: vec![spot, ranged],
+            camera: Some(crate::Camera {
+                eye: Vec3::new(0.0, 0.0, 3.5),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_degrees: 35.0,
+                near: 0.1,
+                far: 100.0,
+            }),
+        }
+    }
+
+    /// The largest channel difference between two frames (background
+    /// pixels are equal in both: the same geometry).
+    fn max_difference(a: &crate::Frame, b: &crate::Frame) -> u8 {
+        a.pixels
+            .iter()
+            .zip(&b.pixels)
+            .flat_map(|(p, q)| (0..3).map(move |c| p[c].abs_diff(q[c])))
+            .max()
+            .unwrap_or(0)
+    }
+
+    #[test]
+    fn spot_edges_and_range_ends_stay_within_one_code_of_phong() {
+        let scene = spot_and_range_scene();
+        let render = |method, tolerance_codes| {
+            crate::render(
+                &scene,
+                &crate::RenderOptions {
+                    width: 320,
+                    height: 240,
+                    method,
+                    encoding: Encoding::Srgb,
+                    tolerance_codes,
+                    ..crate::RenderOptions::default()
+                },
+            )
+        };
+        let phong = render(crate::Method::Phong, 1.0);
+        let adaptive = render(crate::Method::Adaptive, 1.0);
+        let counts = adaptive.adaptive_counts.unwrap();
+        let worst = max_difference(&adaptive, &phong);
+        println!("adaptive at 1 code: {worst} codes off Phong, shares {counts:?}");
+        assert!(worst <= 1, "{worst} codes off Phong ({counts:?})");
+        // The vertex rule covers the cone's edge and the range's end: on many
+        // triangles their terms are in the bound (it differs without them).
+        let object = &scene.objects[0];
+        let (mesh, material) = (&object.mesh, &object.material);
+        let normals = mesh.normals().unwrap();
+        let lobe = Lobe::new(material, Specular::Reflect, LOBE_FRACTION);
+        let eye = scene.camera.unwrap().eye;
+        let shaped = mesh
+            .indices()
+            .iter()
+            .filter(|t| {
+                let position = t.map(|i| mesh.positions()[i as usize]);
+                let normal = t.map(|i| normals[i as usize]);
+                let bound = |terms| {
+                    error_bound(
+                        material,
+                        &lobe,
+                        &scene.lights,
+                        Specular::Reflect,
+                        eye,
+                        position,
+                        normal,
+                        terms,
+                    )
+                };
+                bound(ShapeTerms::Counted).is_some_and(|b| Some(b) != bound(ShapeTerms::Ignored))
+            })
+            .count();
+        println!("{shaped} triangles bounded with their cone or window terms");
+        assert!(shaped > 2000, "{shaped}");
+        // Negative control: at a tolerance of 6 codes the same comparison
+        // fails, so it can.
+        let loose = max_difference(&render(crate::Method::Adaptive, 6.0), &phong);
+        assert!(loose > 1, "{loose}");
     }
 }

@@ -708,3 +708,80 @@ fn jittered_samples_stay_in_their_cells() {
     }
     assert_eq!(SamplePattern::Centered.offset(3, 4, 1, 2), (0.5, 0.5));
 }
+
+/// The rasterizer's Phong image (256², 4 × 4 samples, the protocol) of the
+/// lat-long unit sphere with `n` stacks and `2n` slices (poles on x, as in
+/// the chart), and its interior linear RMSE and maximum against `truth` on
+/// `mask`. `variant` picks the correct Phong or a broken one.
+fn rasterized_phong_error(
+    truth: &TraceImage,
+    mask: &[bool],
+    n: u32,
+    variant: lucerna_shading::Variant,
+) -> (f64, f64) {
+    let mesh = shapes::uv_sphere(1.0, 2 * n, n)
+        .transformed(Mat4::from_rotation_z(std::f32::consts::FRAC_PI_2));
+    let scene = protocol::mesh_scene(mesh);
+    let frame = lucerna_shading::render_variant(
+        &scene,
+        &RenderOptions {
+            width: protocol::SIZE,
+            height: protocol::SIZE,
+            method: Method::Phong,
+            ssaa: protocol::SAMPLES_PER_AXIS,
+            ..RenderOptions::default()
+        },
+        variant,
+    );
+    let raster = frame
+        .linear
+        .expect("supersampled frames keep their linear image");
+    let d = difference(&truth.linear, &raster, mask).unwrap();
+    assert!(d.interior_pixels > 40_000, "{d:?}");
+    println!(
+        "lat-long N = {n} ({} triangles), {variant:?}: interior linear RMSE {:.3e}, max {:.3e}",
+        4 * n * (n - 1),
+        d.interior_linear_rmse,
+        d.interior_linear_max
+    );
+    (d.interior_linear_rmse, d.interior_linear_max)
+}
+
+#[test]
+fn rasterized_phong_of_a_1m_triangle_sphere_converges_to_the_analytic_truth() {
+    use lucerna_shading::Variant;
+    // The sanity check, on the protocol itself: the analytic truth
+    // at 256², 4 × 4 samples, against the rasterizer's supersampled Phong
+    // on lat-long spheres up to N = 512 (1024 × 512: 1,046,528 triangles),
+    // on pixels whose 3 × 3 neighbourhood the sphere covers.
+    let truth = protocol::analytic_sphere()
+        .render(&options(protocol::SIZE, protocol::SAMPLES_PER_AXIS))
+        .unwrap();
+    let mask = eroded_interior(&truth);
+    let errors: Vec<(f64, f64)> = [64, 128, 256, 512]
+        .into_iter()
+        .map(|n| rasterized_phong_error(&truth, &mask, n, Variant::Standard))
+        .collect();
+    // Measured (2026-12-15): RMSE 1.26e-4, 3.11e-5, 7.61e-6, 2.00e-6 (each
+    // halving of h divides it by 3.8–4.1: O(h²), no floor reached); max
+    // 1.92e-3 … 3.42e-5.
+    for pair in errors.windows(2) {
+        assert!(pair[1].0 < pair[0].0 / 3.0, "not O(h²): {errors:?}");
+    }
+    let (coarse, fine) = (errors[0], errors[3]);
+    // 128 × 64 → 1024 × 512 is 8× finer: 64× for O(h²), 63× measured.
+    assert!(fine.0 < coarse.0 / 40.0, "{errors:?}");
+    // Bounds with 1.5× margin over the measurement. 3e-6 linear is at most
+    // 0.01 of an sRGB code anywhere (the curve's slope is ≤ 255 · 12.92).
+    const FINE_RMSE: f64 = 3e-6;
+    const FINE_MAX: f64 = 5e-5;
+    assert!(fine.0 <= FINE_RMSE, "{errors:?}");
+    assert!(fine.1 <= FINE_MAX, "{errors:?}");
+
+    // Negative control: Phong without renormalising the interpolated normal
+    // on the same million triangles also converges (O(h²) too), but misses
+    // the bound: the check tells correct interpolation from a plausible
+    // broken one, not only a fine mesh from a coarse one.
+    let broken = rasterized_phong_error(&truth, &mask, 512, Variant::PhongUnnormalized);
+    assert!(broken.0 > 2.0 * FINE_RMSE, "{broken:?}");
+}
