@@ -49,7 +49,7 @@ use lucerna_raster::{Buffer2d, ROW_LANES, Rasterizer, Resolve, Visible, VisibleR
 use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, Vec3x4, shade_x4};
 use rayon::prelude::*;
 
-use crate::render::{PixelSink, ShadeContext, ms_since};
+use crate::render::{PhongResolve, PixelSink, ShadeContext, ms_since};
 use crate::{Encoding, StageTimings};
 
 /// The share of [`RenderOptions::tolerance_codes`] the seven samples of a
@@ -1198,7 +1198,8 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
 
     /// A run of eight lanes on one front-facing triangle is decided once and,
     /// flat or Gouraud, written from the row's lanes directly (no
-    /// [`Visible`] per pixel, four lanes per encode); Phong rows and rows of
+    /// [`Visible`] per pixel, four lanes per encode); Phong, through Phong's
+    /// own run path ([`PhongResolve`]: one eight-lane evaluation). Rows of
     /// several triangles go half by half through
     /// [`resolve_x4`](Self::resolve_x4). The same pixels either way.
     #[inline(always)]
@@ -1235,7 +1236,16 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
                     }
                 }
             }
-            Some(Decision::Phong) | None => {
+            Some(Decision::Phong) => {
+                // Phong's own run path (one eight-lane evaluation for a full
+                // run): the pixels of `pixel_color` lane by lane, as below.
+                let phong = PhongResolve {
+                    context: self.context,
+                    sink: self.sink,
+                };
+                phong.resolve_row(x, y, row, out);
+            }
+            None => {
                 for h in 0..2 {
                     let start = 4 * h;
                     let end = (start + 4).min(out.len());

@@ -537,9 +537,9 @@ impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
 
 /// Phong's resolve stage: every visible pixel lit once, four per
 /// [`shade_x4`] call.
-struct PhongResolve<'a, 'g, 'x, S> {
-    context: &'a ShadeContext<'g, 'x>,
-    sink: &'a S,
+pub(crate) struct PhongResolve<'a, 'g, 'x, S> {
+    pub(crate) context: &'a ShadeContext<'g, 'x>,
+    pub(crate) sink: &'a S,
 }
 
 impl<S: PixelSink> Resolve<S::Pixel> for PhongResolve<'_, '_, '_, S> {
