@@ -22,7 +22,7 @@ use glam::{BVec4A, Mat3, Mat4, Vec3, Vec4};
 use lucerna_mesh::{Aabb, Weighting};
 use lucerna_raster::{
     Buffer2d, ClipVertex, Fragment, FragmentRow, FragmentShader, Interpolation, ROW_LANES,
-    RasterConfig, Rasterizer, Resolve, RowWeights, Visible, VisibleRow,
+    RasterConfig, Rasterizer, Resolve, RowWeights, Varying, Visible, VisibleRow,
 };
 use lucerna_reflection::{Light, Material, Specular, Vec3x4, shade, shade_x4, shade_x8};
 use rayon::prelude::*;
@@ -436,6 +436,68 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
         pixels[..4].copy_from_slice(&lo);
         pixels[4..].copy_from_slice(&hi);
         store_lanes(row.mask, &pixels, out)
+    }
+}
+
+/// Whether Gouraud draws deferred (visibility, then one interpolation per
+/// visible pixel) rather than forward: when triangles are tiny (on average
+/// at most 4 target pixels each). Then the forward pass's per-primitive
+/// fragment set-up (weights for every triangle in every tile it touches)
+/// costs more than the visibility pass plus weights for the winners only;
+/// with larger triangles the visibility pass and resolve cost more than
+/// interpolating the overdrawn fragments. Measured on the anchor spheres at
+/// 1920×1080, 2 threads (median ms, forward → deferred): 528 triangles 4.3 →
+/// 5.1, 80k 13.8 → 14.9, 1M 51 → 46. Both give the same bytes (tested).
+fn gouraud_deferred(triangles: usize, target_pixels: usize) -> bool {
+    triangles.saturating_mul(4) >= target_pixels
+}
+
+/// Gouraud through the rasterizer's deferred mode: each visible pixel's
+/// vertex colours weighted by its perspective-correct barycentrics (the
+/// operations of `Vec3::weighted_sum`, as the forward fragment stage, so the
+/// same bits), rows of one primitive four lanes per operation.
+struct GouraudResolve<'a, S> {
+    colors: &'a [Vec3],
+    triangles: &'a [[u32; 3]],
+    sink: &'a S,
+}
+
+impl<S: PixelSink> GouraudResolve<'_, S> {
+    #[inline(always)]
+    fn vertex_colors(&self, triangle: u32) -> [Vec3; 3] {
+        self.triangles[triangle as usize].map(|i| self.colors[i as usize])
+    }
+}
+
+impl<S: PixelSink> Resolve<S::Pixel> for GouraudResolve<'_, S> {
+    #[inline(always)]
+    fn resolve(&self, _x: u32, _y: u32, visible: &Visible) -> S::Pixel {
+        let colors = self.vertex_colors(visible.triangle);
+        self.sink
+            .pixel(Vec3::weighted_sum(colors, visible.barycentric.to_array()))
+    }
+
+    #[inline(always)]
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
+        if row.one_triangle {
+            let colors = self.vertex_colors(row.triangle[0]);
+            let lo = self
+                .sink
+                .pixels_x4(interpolate_x4(&colors, &row.barycentric, 0));
+            let hi = self
+                .sink
+                .pixels_x4(interpolate_x4(&colors, &row.barycentric, 1));
+            let mut pixels = [lo[0]; ROW_LANES];
+            pixels[..4].copy_from_slice(&lo);
+            pixels[4..].copy_from_slice(&hi);
+            store_lanes(row.mask, &pixels, out);
+            return;
+        }
+        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+            if row.mask & (1 << k) != 0 {
+                *slot = self.resolve(x + k as u32, y, &row.visible(k));
+            }
+        }
     }
 }
 
@@ -1462,6 +1524,33 @@ impl ShadeContext<'_, '_> {
                     let shader = TwoSidedGouraudShader(sink);
                     rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
                     timings.raster_ms += ms_since(start);
+                } else if rasterizer.config().interpolation == Interpolation::Perspective
+                    && gouraud_deferred(g.triangles.len(), target.as_slice().len())
+                {
+                    // Deferred: each visible pixel interpolated once; the
+                    // visibility pass's barycentrics are the forward pass's
+                    // bits, so the same image either way.
+                    let vertices = self.gouraud_vertices(false, |front, _| front);
+                    let (positions, colors): (Vec<Vec4>, Vec<Vec3>) = vertices
+                        .par_iter()
+                        .with_min_len(VERTEX_CHUNK)
+                        .map(|v| (v.position, v.varying))
+                        .unzip();
+                    timings.shade_ms += ms_since(start);
+                    let start = Instant::now();
+                    let resolve = GouraudResolve {
+                        colors: &colors,
+                        triangles: &g.triangles,
+                        sink,
+                    };
+                    rasterizer.draw_deferred_x4(
+                        &positions,
+                        &g.triangles,
+                        &resolve,
+                        clear,
+                        &mut target,
+                    );
+                    timings.raster_ms += ms_since(start);
                 } else {
                     let vertices = self.gouraud_vertices(false, |front, _| front);
                     timings.shade_ms += ms_since(start);
@@ -1611,6 +1700,27 @@ mod group_path_tests {
         rasterizer.draw(&vertices, &g.triangles, &gouraud, clear, &mut a);
         rasterizer.draw(&vertices, &g.triangles, &PerPixel(&gouraud), clear, &mut b);
         pair(a, b, "gouraud");
+
+        // Deferred (the path of tiny-triangle scenes): the same pixels as
+        // forward; a resolve reading each vertex's neighbour's colour does not.
+        let (positions, colors): (Vec<Vec4>, Vec<Vec3>) =
+            vertices.iter().map(|v| (v.position, v.varying)).unzip();
+        let deferred = |colors: &[Vec3]| {
+            let mut out = target();
+            let resolve = GouraudResolve {
+                colors,
+                triangles: &g.triangles,
+                sink,
+            };
+            rasterizer.draw_deferred_x4(&positions, &g.triangles, &resolve, clear, &mut out);
+            out
+        };
+        let mut forward = target();
+        rasterizer.draw(&vertices, &g.triangles, &gouraud, clear, &mut forward);
+        let mut shifted = colors.clone();
+        shifted.rotate_left(1);
+        assert_ne!(deferred(&shifted), forward, "a colour mix-up is caught");
+        pair(deferred(&colors), forward, "deferred gouraud");
 
         let vertices = context.gouraud_vertices(true, |front, back| (front, back));
         let gouraud = TwoSidedGouraudShader(sink);
