@@ -204,9 +204,15 @@ fn render_with(
 
     let start = Instant::now();
     let aspect = width as f32 / height as f32;
+    let triangles = scene.objects.iter().map(|o| o.mesh.triangle_count()).sum();
+    let target_pixels = (width * ssaa) as usize * (height * ssaa) as usize;
     let geometry = match options.method {
         // Gouraud computes its vertices in one fused pass.
         Method::Gouraud => Geometry::sources(scene, &camera, aspect),
+        // Deferred flat reads clip positions, forward flat its own vertices.
+        Method::Flat if tiny_triangles(triangles, target_pixels) => {
+            Geometry::build(scene, &camera, aspect)
+        }
         Method::Flat => Geometry::for_flat(scene, &camera, aspect),
         Method::Phong | Method::Adaptive => Geometry::build(scene, &camera, aspect),
     };
@@ -439,16 +445,17 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
     }
 }
 
-/// Whether Gouraud draws deferred (visibility, then one interpolation per
+/// Whether flat and Gouraud draw deferred (visibility, then one colour per
 /// visible pixel) rather than forward: when triangles are tiny (on average
 /// at most 4 target pixels each). Then the forward pass's per-primitive
 /// fragment set-up (weights for every triangle in every tile it touches)
 /// costs more than the visibility pass plus weights for the winners only;
 /// with larger triangles the visibility pass and resolve cost more than
 /// interpolating the overdrawn fragments. Measured on the anchor spheres at
-/// 1920×1080, 2 threads (median ms, forward → deferred): 528 triangles 4.3 →
-/// 5.1, 80k 13.8 → 14.9, 1M 51 → 46. Both give the same bytes (tested).
-fn gouraud_deferred(triangles: usize, target_pixels: usize) -> bool {
+/// 1920×1080, 2 threads (median ms, forward → deferred), Gouraud: 528
+/// triangles 4.3 → 5.1, 80k 13.8 → 14.9, 1M 51 → 46. Both give the same
+/// bytes (tested).
+fn tiny_triangles(triangles: usize, target_pixels: usize) -> bool {
     triangles.saturating_mul(4) >= target_pixels
 }
 
@@ -594,6 +601,34 @@ impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
             .sink
             .cached(cell, || self.context.face_color(row.triangle, back));
         store_lanes(row.mask, &[pixel; ROW_LANES], out)
+    }
+}
+
+/// Flat through the deferred mode (tiny triangles): the face colour of
+/// each visible pixel's triangle, from the same per-face cells as the
+/// forward stage (a face's colour does not depend on which pixel asks).
+impl<S: PixelSink> Resolve<S::Pixel> for FlatShader<'_, '_, '_, S> {
+    #[inline(always)]
+    fn resolve(&self, _x: u32, _y: u32, visible: &Visible) -> S::Pixel {
+        let back = self.context.two_sided && !visible.front_facing;
+        let cell = &self.cells[visible.triangle as usize * self.sides + usize::from(back)];
+        self.sink
+            .cached(cell, || self.context.face_color(visible.triangle, back))
+    }
+
+    #[inline(always)]
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
+        if row.one_triangle && row.mask != 0 {
+            let first = row.mask.trailing_zeros() as usize;
+            let pixel = self.resolve(x + first as u32, y, &row.visible(first));
+            store_lanes(row.mask, &[pixel; ROW_LANES], out);
+            return;
+        }
+        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+            if row.mask & (1 << k) != 0 {
+                *slot = self.resolve(x + k as u32, y, &row.visible(k));
+            }
+        }
     }
 }
 
@@ -1500,9 +1535,6 @@ impl ShadeContext<'_, '_> {
                     .with_min_len(VERTEX_CHUNK)
                     .map(|_| S::new_cell())
                     .collect();
-                // Built with the world arrays (`Geometry::for_flat`).
-                let vertices = &g.flat_vertices;
-                debug_assert_eq!(vertices.len(), g.vertex_count);
                 timings.vertex_ms += ms_since(start);
                 let start = Instant::now();
                 let shader = FlatShader {
@@ -1511,7 +1543,15 @@ impl ShadeContext<'_, '_> {
                     cells: &cells,
                     sides,
                 };
-                rasterizer.draw(vertices, &g.triangles, &shader, clear, &mut target);
+                if tiny_triangles(g.triangles.len(), target.as_slice().len()) {
+                    // Built with clip positions (`Geometry::build`).
+                    debug_assert_eq!(g.clip.len(), g.vertex_count);
+                    rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &shader, clear, &mut target);
+                } else {
+                    // Built with the world arrays (`Geometry::for_flat`).
+                    debug_assert_eq!(g.flat_vertices.len(), g.vertex_count);
+                    rasterizer.draw(&g.flat_vertices, &g.triangles, &shader, clear, &mut target);
+                }
                 timings.raster_ms += ms_since(start);
             }
             Method::Gouraud => {
@@ -1525,7 +1565,7 @@ impl ShadeContext<'_, '_> {
                     rasterizer.draw(&vertices, &g.triangles, &shader, clear, &mut target);
                     timings.raster_ms += ms_since(start);
                 } else if rasterizer.config().interpolation == Interpolation::Perspective
-                    && gouraud_deferred(g.triangles.len(), target.as_slice().len())
+                    && tiny_triangles(g.triangles.len(), target.as_slice().len())
                 {
                     // Deferred: each visible pixel interpolated once; the
                     // visibility pass's barycentrics are the forward pass's
@@ -1768,6 +1808,29 @@ mod group_path_tests {
             clear,
             &mut b,
         );
+        // Deferred (tiny-triangle scenes), by rows and pixel by pixel: the
+        // forward pixels; a resolve that reads the next face's colour not.
+        let cells = || -> Vec<S::Cell> {
+            (0..g.triangles.len() * sides)
+                .map(|_| S::new_cell())
+                .collect()
+        };
+        let (cells_c, cells_d, cells_e) = (cells(), cells(), cells());
+        let (mut c, mut d, mut e) = (target(), target(), target());
+        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &flat(&cells_c), clear, &mut c);
+        let per_pixel = PerPixel(&flat(&cells_d));
+        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &per_pixel, clear, &mut d);
+        let next_face = |x: u32, y: u32, v: &Visible| {
+            let shifted = Visible {
+                triangle: (v.triangle + 1) % g.triangles.len() as u32,
+                ..*v
+            };
+            flat(&cells_e).resolve(x, y, &shifted)
+        };
+        rasterizer.draw_deferred(&g.clip, &g.triangles, &next_face, clear, &mut e);
+        assert_ne!(e, a, "a face mix-up is caught");
+        pair(c, a.clone(), "deferred flat");
+        pair(d, a.clone(), "deferred flat, per pixel");
         pair(a, b, "flat");
 
         let phong = PhongResolve {
