@@ -30,7 +30,7 @@
 //! of eight lanes on one triangle is decided once.
 //!
 //! The samples' edge midpoints are not shared between the two triangles of
-//! an edge: the three midpoints and the centroid are one [`shade_x4`] call,
+//! an edge: the three midpoints and the centroid are one [`shade_x4`](lucerna_reflection::shade_x4) call,
 //! which costs the same with one live lane as with four, so sharing would
 //! save no lighting, and it would need an edge table (a per-mesh
 //! adjacency, built and stored per frame or per scene) to find the shared
@@ -46,7 +46,7 @@ use std::time::Instant;
 
 use glam::{Vec3, Vec4};
 use lucerna_raster::{Buffer2d, ROW_LANES, Rasterizer, Resolve, Visible, VisibleRow};
-use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, Vec3x4, shade_x4};
+use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, Vec3x4};
 use rayon::prelude::*;
 
 use crate::render::{PhongResolve, PixelSink, ShadeContext, ms_since};
@@ -438,22 +438,6 @@ impl ShadeContext<'_, '_> {
         )
     }
 
-    /// Four surface points lit in one [`shade_x4`] call, clamped like
-    /// [`ShadeContext::lit`] (and bit-identical to it, lane by lane).
-    #[inline]
-    fn lit4(&self, material: &Material, position: [Vec3; 4], normal: [Vec3; 4]) -> [Vec3; 4] {
-        shade_x4(
-            material,
-            self.lights,
-            self.specular,
-            Vec3x4::from_array(position),
-            Vec3x4::from_array(normal),
-            self.eye,
-        )
-        .to_array()
-        .map(|c| c.clamp(Vec3::ZERO, Vec3::ONE))
-    }
-
     /// [`Method::Adaptive`]'s choice for one triangle (front side): flat if
     /// its seven samples (vertices, edge midpoints, centroid, each lit with
     /// the normal Phong would use there) encode within the budget of each
@@ -494,7 +478,7 @@ impl ShadeContext<'_, '_> {
             return decision;
         }
         let blend = |v: [Vec3; 3], w: Vec3| v[0] * w.x + v[1] * w.y + v[2] * w.z;
-        let phong = self.lit4(
+        let phong = self.lit_x4(
             material,
             INTERIOR.map(|w| blend(position, w)),
             INTERIOR.map(|w| blend(normal, w).normalize_or_zero()),

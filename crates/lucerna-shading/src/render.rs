@@ -1453,7 +1453,12 @@ impl ShadeContext<'_, '_> {
     /// [`shade_x4`]: lane `k` is `shade` of vertex `k` bit for bit, so the
     /// colours are [`lit`](Self::lit)'s.
     #[inline(always)]
-    fn lit_x4(&self, material: &Material, position: [Vec3; 4], normal: [Vec3; 4]) -> [Vec3; 4] {
+    pub(crate) fn lit_x4(
+        &self,
+        material: &Material,
+        position: [Vec3; 4],
+        normal: [Vec3; 4],
+    ) -> [Vec3; 4] {
         let lit = shade_x4(
             material,
             self.lights,
