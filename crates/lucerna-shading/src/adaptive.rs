@@ -1093,6 +1093,20 @@ impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
         })
     }
 
+    /// Whether every covered lane of `row` is lit per pixel, as
+    /// [`decided_color`](Self::decided_color) would say: a back face of a
+    /// two-sided draw (not decided), or a triangle decided Phong. Decides
+    /// the triangles it looks at, as the per-lane path would.
+    #[inline(always)]
+    fn all_lit_per_pixel(&self, row: &VisibleRow) -> bool {
+        (0..ROW_LANES)
+            .filter(|&k| row.mask & (1 << k) != 0)
+            .all(|k| {
+                (self.context.two_sided && row.front_facing & (1 << k) == 0)
+                    || self.decision(row.triangle[k]) == Decision::Phong
+            })
+    }
+
     /// The triangle's vertex colours (lit by its decision already).
     #[inline(always)]
     fn vertex_colors(&self, triangle: u32) -> [Vec3; 3] {
@@ -1223,6 +1237,16 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
             Some(Decision::Phong) => {
                 // Phong's own run path (one eight-lane evaluation for a full
                 // run): the pixels of `pixel_color` lane by lane, as below.
+                let phong = PhongResolve {
+                    context: self.context,
+                    sink: self.sink,
+                };
+                phong.resolve_row(x, y, row, out);
+            }
+            None if self.all_lit_per_pixel(row) => {
+                // Several triangles, every covered lane lit per pixel (Phong
+                // decisions, or back faces of a two-sided draw): Phong's run
+                // path, which evaluates a mixed run of one material at once.
                 let phong = PhongResolve {
                     context: self.context,
                     sink: self.sink,
