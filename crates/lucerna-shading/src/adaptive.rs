@@ -49,7 +49,7 @@ use lucerna_raster::{Buffer2d, ROW_LANES, Rasterizer, Resolve, Visible, VisibleR
 use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, Vec3x4};
 use rayon::prelude::*;
 
-use crate::render::{PhongResolve, PixelSink, ShadeContext, ms_since};
+use crate::render::{PhongResolve, PixelSink, ShadeContext, gouraud_x4, ms_since};
 use crate::{Encoding, StageTimings};
 
 /// The share of [`RenderOptions::tolerance_codes`] the seven samples of a
@@ -1157,7 +1157,7 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
                         Vec4::from_array(visible.map(|v| v.map_or(0.0, |v| v.barycentric[i])))
                     });
                     let colors = self.vertex_colors(first.triangle);
-                    out[..4].copy_from_slice(&self.sink.pixels_x4(gouraud_x4(colors, weights)));
+                    out[..4].copy_from_slice(&self.sink.pixels_x4(gouraud_x4(&colors, weights)));
                 }
             }
             return;
@@ -1226,7 +1226,7 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
                         continue;
                     }
                     let weights = [0, 1, 2].map(|i| row.barycentric[i][h]);
-                    let pixels = self.sink.pixels_x4(gouraud_x4(colors, weights));
+                    let pixels = self.sink.pixels_x4(gouraud_x4(&colors, weights));
                     for (j, slot) in out.iter_mut().skip(4 * h).take(4).enumerate() {
                         if mask & (1 << j) != 0 {
                             *slot = pixels[j];
@@ -1264,23 +1264,6 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
                 }
             }
         }
-    }
-}
-
-/// Gouraud's colour at four pixels of one triangle: the vertex `colors`
-/// weighted by `weights[i]` (vertex `i`'s barycentric per lane), in the
-/// order of `a·w.x + b·w.y + c·w.z` per channel, so each lane has the bits
-/// of the per-pixel path.
-#[inline(always)]
-fn gouraud_x4(colors: [Vec3; 3], weights: [Vec4; 3]) -> Vec3x4 {
-    let [a, b, c] = colors;
-    let channel = |a: f32, b: f32, c: f32| {
-        Vec4::splat(a) * weights[0] + Vec4::splat(b) * weights[1] + Vec4::splat(c) * weights[2]
-    };
-    Vec3x4 {
-        x: channel(a.x, b.x, c.x),
-        y: channel(a.y, b.y, c.y),
-        z: channel(a.z, b.z, c.z),
     }
 }
 

@@ -435,13 +435,7 @@ impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
             let pixel = self.0.pixel(row.varying(0));
             return store_lanes(row.mask, &[pixel; ROW_LANES], out);
         };
-        // Explicit calls: closures (`array::map`) do not always inline.
-        let lo = self.0.pixels_x4(interpolate_x4(v, w, 0));
-        let hi = self.0.pixels_x4(interpolate_x4(v, w, 1));
-        let mut pixels = [lo[0]; ROW_LANES];
-        pixels[..4].copy_from_slice(&lo);
-        pixels[4..].copy_from_slice(&hi);
-        store_lanes(row.mask, &pixels, out)
+        store_lanes(row.mask, &gouraud_row(self.0, v, w), out)
     }
 }
 
@@ -488,16 +482,11 @@ impl<S: PixelSink> Resolve<S::Pixel> for GouraudResolve<'_, S> {
     fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
         if row.one_triangle {
             let colors = self.vertex_colors(row.triangle[0]);
-            let lo = self
-                .sink
-                .pixels_x4(interpolate_x4(&colors, &row.barycentric, 0));
-            let hi = self
-                .sink
-                .pixels_x4(interpolate_x4(&colors, &row.barycentric, 1));
-            let mut pixels = [lo[0]; ROW_LANES];
-            pixels[..4].copy_from_slice(&lo);
-            pixels[4..].copy_from_slice(&hi);
-            store_lanes(row.mask, &pixels, out);
+            store_lanes(
+                row.mask,
+                &gouraud_row(self.sink, &colors, &row.barycentric),
+                out,
+            );
             return;
         }
         for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
@@ -534,26 +523,33 @@ impl<S: PixelSink> FragmentShader<(Vec3, Vec3), S::Pixel> for TwoSidedGouraudSha
         };
         let side = |(front, back): (Vec3, Vec3)| if row.front_facing { front } else { back };
         let v = [side(v[0]), side(v[1]), side(v[2])];
-        let lo = self.0.pixels_x4(interpolate_x4(&v, w, 0));
-        let hi = self.0.pixels_x4(interpolate_x4(&v, w, 1));
-        let mut pixels = [lo[0]; ROW_LANES];
-        pixels[..4].copy_from_slice(&lo);
-        pixels[4..].copy_from_slice(&hi);
-        store_lanes(row.mask, &pixels, out)
+        store_lanes(row.mask, &gouraud_row(self.0, &v, w), out)
     }
 }
 
-/// Lanes `4h .. 4h + 4` of a Gouraud row: `Vec3::weighted_sum` per lane,
-/// channel by channel (the same operations in the same order, so the same
-/// bits).
+/// Gouraud's colour at four pixels of one triangle: the vertex `colors`
+/// weighted by `weights[i]` (vertex `i`'s barycentric per lane),
+/// `Vec3::weighted_sum` per lane, channel by channel (the same operations in
+/// the same order, so the same bits as the per-pixel path).
 #[inline(always)]
-fn interpolate_x4(v: &[Vec3; 3], w: &RowWeights, h: usize) -> Vec3x4 {
-    let (w0, w1, w2) = (w[0][h], w[1][h], w[2][h]);
+pub(crate) fn gouraud_x4(v: &[Vec3; 3], [w0, w1, w2]: [Vec4; 3]) -> Vec3x4 {
     Vec3x4 {
         x: Vec4::splat(v[0].x) * w0 + Vec4::splat(v[1].x) * w1 + Vec4::splat(v[2].x) * w2,
         y: Vec4::splat(v[0].y) * w0 + Vec4::splat(v[1].y) * w1 + Vec4::splat(v[2].y) * w2,
         z: Vec4::splat(v[0].z) * w0 + Vec4::splat(v[1].z) * w1 + Vec4::splat(v[2].z) * w2,
     }
+}
+
+/// A Gouraud row of eight lanes, encoded four at a time (explicit calls:
+/// closures such as `array::map` do not always inline).
+#[inline(always)]
+fn gouraud_row<S: PixelSink>(sink: &S, v: &[Vec3; 3], w: &RowWeights) -> [S::Pixel; ROW_LANES] {
+    let lo = sink.pixels_x4(gouraud_x4(v, [w[0][0], w[1][0], w[2][0]]));
+    let hi = sink.pixels_x4(gouraud_x4(v, [w[0][1], w[1][1], w[2][1]]));
+    let mut pixels = [lo[0]; ROW_LANES];
+    pixels[..4].copy_from_slice(&lo);
+    pixels[4..].copy_from_slice(&hi);
+    pixels
 }
 
 /// Writes `pixels[k]` to `out[k]` for the lanes in `mask`; returns `mask`.
