@@ -1170,14 +1170,45 @@ impl<'a> Geometry<'a> {
     fn per_vertex_x4<T, F>(&self, quad: F) -> Vec<T>
     where
         T: Copy + Send + Sync,
-        F: Fn(&VertexSpan<'a>, usize, usize) -> [T; 4] + Sync,
+        F: Fn(&VertexSpan<'a>, usize, usize) -> [T; 4] + Sync + Send,
+    {
+        let out: Vec<[T; 4]> = self.vertex_groups_x4(quad).collect();
+        // `[T; 4]` groups to values: the last group may be short.
+        let mut flat = out.into_flattened();
+        flat.truncate(self.vertex_count);
+        flat
+    }
+
+    /// [`Self::per_vertex_x4`] for pairs, written straight into two arrays
+    /// (no array of pairs to split afterwards).
+    fn per_vertex_pairs_x4<A, B, F>(&self, quad: F) -> (Vec<A>, Vec<B>)
+    where
+        A: Copy + Send + Sync,
+        B: Copy + Send + Sync,
+        F: Fn(&VertexSpan<'a>, usize, usize) -> [(A, B); 4] + Sync + Send,
+    {
+        let (mut a, mut b): (Vec<[A; 4]>, Vec<[B; 4]>) = (Vec::new(), Vec::new());
+        self.vertex_groups_x4(quad)
+            .map(|group| (group.map(|(a, _)| a), group.map(|(_, b)| b)))
+            .unzip_into_vecs(&mut a, &mut b);
+        let (mut a, mut b) = (a.into_flattened(), b.into_flattened());
+        a.truncate(self.vertex_count);
+        b.truncate(self.vertex_count);
+        (a, b)
+    }
+
+    /// The groups of four of [`Self::per_vertex_x4`], in vertex order.
+    fn vertex_groups_x4<T, F>(&self, quad: F) -> impl IndexedParallelIterator<Item = [T; 4]>
+    where
+        T: Copy + Send + Sync,
+        F: Fn(&VertexSpan<'a>, usize, usize) -> [T; 4] + Sync + Send,
     {
         let total = self.vertex_count;
         let spans = &self.spans;
-        let mut out: Vec<[T; 4]> = (0..total.div_ceil(4))
+        (0..total.div_ceil(4))
             .into_par_iter()
             .with_min_len(VERTEX_CHUNK / 4)
-            .map(|group| {
+            .map(move |group| {
                 let first = group * 4;
                 let last = (first + 4).min(total);
                 let mut span_index = spans.partition_point(|s| s.end <= first);
@@ -1197,11 +1228,6 @@ impl<'a> Geometry<'a> {
                 }
                 values
             })
-            .collect();
-        // `[T; 4]` groups to values: the last group may be short.
-        let mut flat = std::mem::take(&mut out).into_flattened();
-        flat.truncate(total);
-        flat
     }
 }
 
@@ -1481,28 +1507,50 @@ impl ShadeContext<'_, '_> {
         two_sided: bool,
         vary: impl Fn(Vec3, Vec3) -> V + Sync,
     ) -> Vec<ClipVertex<V>> {
-        let g = self.geometry;
-        g.per_vertex_x4(|span, local, lanes| {
-            let (world, normal) = span.world_x4(local, lanes);
-            let material = &g.materials[span.material as usize];
-            let front = self.lit_x4(material, world, normal);
-            let back = if two_sided {
-                self.lit_x4(material, world, normal.map(|n| -n))
-            } else {
-                front
-            };
+        self.geometry.per_vertex_x4(|span, local, lanes| {
+            let (clip, front, back) = self.gouraud_group(span, local, lanes, two_sided);
             let mut out = [ClipVertex {
-                position: Vec4::ZERO,
+                position: clip[0],
                 varying: vary(front[0], back[0]),
             }; 4];
             for k in 1..4 {
-                out[k].varying = vary(front[k], back[k]);
-            }
-            for k in 0..4 {
-                out[k].position = g.clip_of(world[k]);
+                out[k] = ClipVertex {
+                    position: clip[k],
+                    varying: vary(front[k], back[k]),
+                };
             }
             out
         })
+    }
+
+    /// One-sided Gouraud vertices as two arrays, clip positions and
+    /// colours (what the deferred draw reads), in one pass.
+    fn gouraud_positions_and_colors(&self) -> (Vec<Vec4>, Vec<Vec3>) {
+        self.geometry.per_vertex_pairs_x4(|span, local, lanes| {
+            let (clip, front, _) = self.gouraud_group(span, local, lanes, false);
+            [0, 1, 2, 3].map(|k| (clip[k], front[k]))
+        })
+    }
+
+    /// Clip positions and front (and, two-sided, back) colours of the span's
+    /// vertices `local .. local + lanes`: the fused Gouraud vertex pass.
+    fn gouraud_group(
+        &self,
+        span: &VertexSpan<'_>,
+        local: usize,
+        lanes: usize,
+        two_sided: bool,
+    ) -> ([Vec4; 4], [Vec3; 4], [Vec3; 4]) {
+        let g = self.geometry;
+        let (world, normal) = span.world_x4(local, lanes);
+        let material = &g.materials[span.material as usize];
+        let front = self.lit_x4(material, world, normal);
+        let back = if two_sided {
+            self.lit_x4(material, world, normal.map(|n| -n))
+        } else {
+            front
+        };
+        (world.map(|w| g.clip_of(w)), front, back)
     }
 
     fn draw<S: PixelSink>(
@@ -1571,12 +1619,7 @@ impl ShadeContext<'_, '_> {
                     // Deferred: each visible pixel interpolated once; the
                     // visibility pass's barycentrics are the forward pass's
                     // bits, so the same image either way.
-                    let vertices = self.gouraud_vertices(false, |front, _| front);
-                    let (positions, colors): (Vec<Vec4>, Vec<Vec3>) = vertices
-                        .par_iter()
-                        .with_min_len(VERTEX_CHUNK)
-                        .map(|v| (v.position, v.varying))
-                        .unzip();
+                    let (positions, colors) = self.gouraud_positions_and_colors();
                     timings.shade_ms += ms_since(start);
                     let start = Instant::now();
                     let resolve = GouraudResolve {
