@@ -1,6 +1,7 @@
 //! [`Rasterizer`]: the draw calls, tile scheduling and per-tile passes.
 
-use glam::{BVec4A, Vec4};
+use glam::{BVec4A, IVec4, Vec4};
+use std::cell::Cell;
 use std::sync::Mutex;
 
 use rayon::prelude::*;
@@ -16,7 +17,7 @@ use crate::setup::{
 };
 use crate::types::{
     ClipVertex, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader, Interpolation,
-    ProvokingVertex, ROW_LANES, RasterConfig, Resolve, Visible, VisibleRow,
+    ProvokingVertex, ROW_LANES, RasterConfig, Resolve, RowWeights, Visible, VisibleRow,
 };
 use crate::varying::Varying;
 
@@ -111,7 +112,7 @@ fn for_each_prim(chunks: &[Chunk], t: usize, mut f: impl FnMut(u32, &Chunk, u32,
     for (c, chunk) in chunks.iter().enumerate() {
         let (start, end) = (chunk.offsets[t] as usize, chunk.offsets[t + 1] as usize);
         for &i in &chunk.items[start..end] {
-            f(c as u32, chunk, i, &chunk.prims[i as usize]);
+            f(c as u32, chunk, i, &chunk.prim(i));
         }
     }
 }
@@ -739,12 +740,15 @@ impl Rasterizer {
 /// The resolve half of a deferred tile; returns the number of resolved pixels.
 ///
 /// Each tile row goes to [`Resolve::resolve_row`] in aligned runs of 8
-/// pixels (runs with no covered pixel only get the background). A run whose
-/// covered pixels share one triangle (most runs of a larger triangle) gets
-/// its barycentrics four lanes per operation ([`Weights::barycentric8`], the
-/// same IEEE operations as [`Weights::barycentric`] per lane); a mixed run
-/// one lane at a time. Either way lane `k` carries the [`Visible`] the
-/// per-pixel reference gives.
+/// pixels (runs with no covered pixel only get the background). The
+/// primitives that won a pixel of the tile are set up once per tile
+/// ([`RunPrim`]: edges, barycentric weights, lane offsets), and a run gets
+/// the barycentrics of every primitive it covers eight lanes at a time
+/// ([`Weights::barycentric8`], the same IEEE operations as
+/// [`Weights::barycentric`] per lane), each lane keeping its own winner's:
+/// a run on one primitive in one evaluation, a mixed run in one per
+/// primitive it covers. Either way lane `k` carries the [`Visible`] the
+/// per-pixel reference gives (tested: `tests::resolve_rows`).
 fn resolve_tile<P: Copy, R: Resolve<P>>(
     chunks: &[Chunk],
     refs: &[(u32, u32)],
@@ -757,255 +761,442 @@ fn resolve_tile<P: Copy, R: Resolve<P>>(
     background: P,
     rows: &mut [&mut [P]],
 ) -> u64 {
-    let mut count = 0u64;
-    let mut cache = WinnerCache {
+    // The table's storage is kept per thread between tiles (taken, so a
+    // nested resolve on the same thread would just start an empty one).
+    let mut entries = RUN_PRIMS.take();
+    entries.clear();
+    entries.resize_with(refs.len(), || None);
+    let mut table = RunTable {
+        entries,
         chunks,
         refs,
         positions,
         triangles,
-        id: NO_WINNER,
-        winner: None,
     };
+    let depth = if resolve.reads_depth() { depth } else { None };
+    let exact = refs.len() <= MAX_EXACT_ID as usize;
+    let mut count = 0u64;
     for (r, row) in rows.iter_mut().enumerate() {
         let y = rect.y0 + r as u32;
         let start = r * TILE_W as usize;
         let winners = &winner[start..start + row.len()];
-        for (g, (out, ws)) in row
-            .chunks_mut(ROW_LANES)
-            .zip(winners.chunks(ROW_LANES))
-            .enumerate()
-        {
-            let mut mask = 0u8;
-            for (k, &w) in ws.iter().enumerate() {
-                if w == NO_WINNER {
-                    out[k] = background;
-                } else {
-                    mask |= 1 << k;
+        for (g, out) in row.chunks_mut(ROW_LANES).enumerate() {
+            let ws = &winners[g * ROW_LANES..];
+            let ids = match ws.first_chunk::<ROW_LANES>() {
+                Some(ids) => *ids,
+                None => {
+                    // The last run of a target whose width is not a
+                    // multiple of 8.
+                    let mut ids = [NO_WINNER; ROW_LANES];
+                    ids[..ws.len()].copy_from_slice(ws);
+                    ids
+                }
+            };
+            let ids = RunIds::new(ids, exact);
+            let mask = ids.covered();
+            if mask != 0xff {
+                if mask == 0 {
+                    out.fill(background);
+                    continue;
+                }
+                for (k, slot) in out.iter_mut().enumerate() {
+                    if mask & (1 << k) == 0 {
+                        *slot = background;
+                    }
                 }
             }
-            if mask == 0 {
-                continue;
-            }
             count += u64::from(mask.count_ones());
-            let first = ws[mask.trailing_zeros() as usize];
             let x0 = rect.x0 + (g * ROW_LANES) as u32;
             let idx = start + g * ROW_LANES;
-            let lane_depths = depth.map(|d| &d[idx..idx + ws.len()]);
-            let visible = if ws.iter().all(|&w| w == first || w == NO_WINNER) {
-                one_triangle_row(cache.get(first), mask, x0, y, lane_depths)
-            } else {
-                mixed_row(&mut cache, ws, mask, x0, y, lane_depths)
+            let run = Run {
+                ids: &ids,
+                mask,
+                x0,
+                y,
+                depths: depth.map(|d| &d[idx..idx + out.len()]),
+                reads_depth: resolve.reads_depth(),
             };
-            resolve.resolve_row(x0, y, &visible, out);
+            resolve.resolve_row(x0, y, &run.visible_row(&mut table), out);
         }
     }
+    RUN_PRIMS.set(table.entries);
     count
 }
 
-/// The primitive that won a pixel, with what its barycentrics need.
-struct Winner<'a> {
-    prim: &'a Prim,
-    edges: Edges,
-    weights: Weights,
+thread_local! {
+    /// [`resolve_tile`]'s primitive table, reused from tile to tile.
+    static RUN_PRIMS: Cell<Vec<Option<RunPrim>>> = const { Cell::new(Vec::new()) };
 }
 
-/// The [`Winner`] of the last id looked up (runs of pixels share one).
-struct WinnerCache<'a> {
+/// The [`RunPrim`] of every primitive that won a pixel of the tile while
+/// it was drawn (by winner id), each set up the first time a run needs it:
+/// primitives whose pixels later primitives took all of (back faces drawn
+/// before the front, most of them with a million triangles) never are.
+struct RunTable<'a> {
+    entries: Vec<Option<RunPrim>>,
     chunks: &'a [Chunk],
     refs: &'a [(u32, u32)],
     positions: &'a [Vec4],
     triangles: &'a [[u32; 3]],
-    id: u32,
-    winner: Option<Winner<'a>>,
 }
 
-impl<'a> WinnerCache<'a> {
+impl RunTable<'_> {
     #[inline(always)]
-    fn get(&mut self, id: u32) -> &Winner<'a> {
-        if id != self.id || self.winner.is_none() {
+    fn get(&mut self, id: u32) -> &RunPrim {
+        let slot = &mut self.entries[id as usize];
+        if slot.is_none() {
             let (ci, pi) = self.refs[id as usize];
             let chunk = &self.chunks[ci as usize];
-            let prim = &chunk.prims[pi as usize];
-            let [a, b, c] = self.triangles[prim.triangle as usize];
-            let original_w = [
-                self.positions[a as usize].w,
-                self.positions[b as usize].w,
-                self.positions[c as usize].w,
-            ];
-            self.id = id;
-            self.winner = Some(Winner {
-                prim,
-                edges: Edges::new(prim, EdgeRule::TopLeft),
-                weights: Weights::new(prim, &chunk.clips, original_w),
-            });
+            build_run_prim(slot, chunk, pi, self.positions, self.triangles);
         }
-        match &self.winner {
-            Some(w) => w,
+        match slot {
+            Some(p) => p,
             None => unreachable!("set above"),
         }
     }
+
+    /// The primitive `id` itself (for its depth).
+    #[inline(always)]
+    fn prim(&self, id: u32) -> Prim {
+        let (ci, pi) = self.refs[id as usize];
+        self.chunks[ci as usize].prim(pi)
+    }
 }
 
-/// The depth of every lane of a run at `(x0, y)` from the tile's depth
-/// buffer (with depth writes on it holds each pixel's winner's depth, the
-/// same bits as `depth_at`): copied whole, so uncovered lanes hold the
-/// buffer's value there until the caller replaces them.
-#[inline(always)]
-fn buffered_depths(depths: &[f32]) -> [f32; ROW_LANES] {
-    let mut depth = [0.0f32; ROW_LANES];
-    depth[..depths.len()].copy_from_slice(depths);
-    depth
+/// Sets `slot` to primitive `pi`'s [`RunPrim`]: out of line (once per
+/// primitive, not per run), writing the record in place.
+#[inline(never)]
+fn build_run_prim(
+    slot: &mut Option<RunPrim>,
+    chunk: &Chunk,
+    pi: u32,
+    positions: &[Vec4],
+    triangles: &[[u32; 3]],
+) {
+    *slot = Some(RunPrim::new(
+        chunk.prim(pi),
+        &chunk.clips,
+        positions,
+        triangles,
+    ));
 }
 
-/// The edge values of lanes `k = 0..8`, `e0 + k·step` exactly, as `f32`
-/// (`[edge][half]`): four lanes per conversion when every covered lane's
-/// value fits an `i32` (`small`; wrapping `i32` stepping is exact there, and
-/// `i32 → f32` rounds as `i64 → f32` does), else one `i64` at a time. Lanes
-/// outside the triangle may be garbage; the caller replaces them.
-#[inline(always)]
-fn edge_lanes(e0: [i64; 3], step: [i64; 3], small: bool) -> [[Vec4; 2]; 3] {
-    let mut out = [[Vec4::ZERO; 2]; 3];
-    for (i, lanes) in out.iter_mut().enumerate() {
-        let mut f = [0.0f32; ROW_LANES];
-        if small {
-            let (e, s) = (e0[i] as i32, step[i] as i32);
-            for (k, v) in f.iter_mut().enumerate() {
-                *v = e.wrapping_add(s.wrapping_mul(k as i32)) as f32;
-            }
-        } else {
-            for (k, v) in f.iter_mut().enumerate() {
-                *v = (e0[i] + step[i] * k as i64) as f32;
+/// Winner ids below this are exact as `f32` (see [`RunIds`]).
+const MAX_EXACT_ID: u32 = 1 << 24;
+
+/// The winner of each lane of a run (`NO_WINNER` where uncovered), also as
+/// `f32` lanes (`NO_WINNER` as −1) when every id of the tile is below
+/// [`MAX_EXACT_ID`], so that they compare four lanes per instruction and
+/// exactly as the ids do.
+struct RunIds {
+    ids: [u32; ROW_LANES],
+    lanes: Option<[Vec4; 2]>,
+}
+
+impl RunIds {
+    #[inline(always)]
+    fn new(ids: [u32; ROW_LANES], exact: bool) -> RunIds {
+        let lane = |k: usize| ids[k] as i32 as f32;
+        let lanes = exact.then(|| {
+            [
+                Vec4::new(lane(0), lane(1), lane(2), lane(3)),
+                Vec4::new(lane(4), lane(5), lane(6), lane(7)),
+            ]
+        });
+        RunIds { ids, lanes }
+    }
+
+    /// Bit `k` set where lane `k` is covered.
+    #[inline(always)]
+    fn covered(&self) -> u8 {
+        match &self.lanes {
+            Some([low, high]) => bits(low.cmpge(Vec4::ZERO), high.cmpge(Vec4::ZERO)),
+            None => {
+                let mut bits = 0u8;
+                for (k, &id) in self.ids.iter().enumerate() {
+                    bits |= u8::from(id != NO_WINNER) << k;
+                }
+                bits
             }
         }
-        *lanes = [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])];
     }
-    out
+
+    /// The lanes whose winner is `id` (a winner, not `NO_WINNER`): as
+    /// bits, and as a lane mask per half.
+    #[inline(always)]
+    fn equal(&self, id: u32) -> (u8, [BVec4A; 2]) {
+        match &self.lanes {
+            Some([low, high]) => {
+                let value = Vec4::splat(id as f32);
+                let halves = [low.cmpeq(value), high.cmpeq(value)];
+                (bits(halves[0], halves[1]), halves)
+            }
+            None => {
+                let mut bits = 0u8;
+                for (k, &lane) in self.ids.iter().enumerate() {
+                    bits |= u8::from(lane == id) << k;
+                }
+                (bits, [half_mask(bits, 0), half_mask(bits, 1)])
+            }
+        }
+    }
 }
 
-/// A run whose covered lanes (`mask`, at least one) all belong to `winner`.
+/// Eight lanes' truth values as bits.
 #[inline(always)]
-fn one_triangle_row(
-    winner: &Winner<'_>,
+fn bits(low: BVec4A, high: BVec4A) -> u8 {
+    (low.bitmask() | high.bitmask() << 4) as u8
+}
+
+/// The four lanes `4h .. 4h + 4` of an 8-lane bit set as a lane mask.
+#[inline(always)]
+fn half_mask(bits: u8, h: usize) -> BVec4A {
+    let b = bits >> (4 * h);
+    BVec4A::new(b & 1 != 0, b & 2 != 0, b & 4 != 0, b & 8 != 0)
+}
+
+/// A primitive that won a pixel of the tile, with what its runs'
+/// barycentrics need, set up once per tile.
+struct RunPrim {
+    triangle: u32,
+    front: bool,
+    edges: Edges,
+    weights: Weights,
+    /// Edge `i`'s values at lanes `0..4` relative to lane 0 (`k·step`,
+    /// wrapping `i32`; `step` = one pixel in x), and `4·step`: used when
+    /// [`Edges::small`].
+    lane_offsets: [IVec4; 3],
+    half_step: [i32; 3],
+}
+
+impl RunPrim {
+    #[inline(always)]
+    fn new(prim: Prim, clips: &[ClipInfo], positions: &[Vec4], triangles: &[[u32; 3]]) -> RunPrim {
+        let [a, b, c] = triangles[prim.triangle as usize];
+        let original_w = [
+            positions[a as usize].w,
+            positions[b as usize].w,
+            positions[c as usize].w,
+        ];
+        let edges = Edges::new(&prim, EdgeRule::TopLeft);
+        let weights = Weights::new(&prim, clips, original_w);
+        let step = edges.a.map(|a| (a << crate::setup::SUBPIXEL_BITS) as i32);
+        RunPrim {
+            triangle: prim.triangle,
+            front: front_facing(&prim),
+            edges,
+            weights,
+            lane_offsets: step.map(|s| IVec4::new(0, s, s.wrapping_mul(2), s.wrapping_mul(3))),
+            half_step: step.map(|s| s.wrapping_mul(4)),
+        }
+    }
+
+    /// The edge values of lanes `k = 0..8` of the run at `(x0, y)`,
+    /// `E(x0 + k, y)` exactly, as `f32` (`[edge][half]`): four lanes per
+    /// conversion when every covered lane's value fits an `i32` (`small`;
+    /// wrapping `i32` stepping is exact there, and `i32 → f32` rounds as
+    /// `i64 → f32` does), else one `i64` at a time. Lanes outside the
+    /// primitive may be garbage; the caller drops them.
+    #[inline(always)]
+    fn edge_lanes(&self, x0: u32, y: u32) -> [[Vec4; 2]; 3] {
+        let e0 = self.edges.at_pixel(x0, y);
+        let mut out = [[Vec4::ZERO; 2]; 3];
+        if self.edges.small {
+            for i in 0..3 {
+                let low = IVec4::splat(e0[i] as i32).wrapping_add(self.lane_offsets[i]);
+                let high = low.wrapping_add(IVec4::splat(self.half_step[i]));
+                out[i] = [low.as_vec4(), high.as_vec4()];
+            }
+        } else {
+            let step = self.edges.a.map(|a| a << crate::setup::SUBPIXEL_BITS);
+            for i in 0..3 {
+                let lane = |k: i64| (e0[i] + step[i] * k) as f32;
+                out[i] = [
+                    Vec4::new(lane(0), lane(1), lane(2), lane(3)),
+                    Vec4::new(lane(4), lane(5), lane(6), lane(7)),
+                ];
+            }
+        }
+        out
+    }
+
+    /// The perspective-correct barycentrics of lanes `0..8` of the run at
+    /// `(x0, y)` (exact at the lanes this primitive covers).
+    #[inline(always)]
+    fn barycentric8(&self, x0: u32, y: u32) -> RowWeights {
+        self.weights
+            .barycentric8(self.edge_lanes(x0, y), Interpolation::Perspective)
+    }
+}
+
+/// One run of [`resolve_tile`]: its winners (`ids`, `NO_WINNER` where
+/// uncovered; `mask` the covered lanes, at least one).
+struct Run<'a> {
+    ids: &'a RunIds,
     mask: u8,
     x0: u32,
     y: u32,
-    depths: Option<&[f32]>,
-) -> VisibleRow {
-    let Winner {
-        prim,
-        edges,
-        weights,
-    } = winner;
-    let a = edges.a;
-    let bits = crate::setup::SUBPIXEL_BITS;
-    let step = [a[0] << bits, a[1] << bits, a[2] << bits];
-    let lanes = edge_lanes(edges.at_pixel(x0, y), step, edges.small);
-    let mut barycentric = weights.barycentric8(lanes, Interpolation::Perspective);
-    let mut depth = [0.0f32; ROW_LANES];
-    match depths {
-        Some(d) => depth = buffered_depths(d),
-        None => {
-            for (k, d) in depth.iter_mut().enumerate() {
+    /// The tile depth buffer's values of the run, when it holds each
+    /// pixel's winner's depth (depth writes on).
+    depths: Option<&'a [f32]>,
+    reads_depth: bool,
+}
+
+impl Run<'_> {
+    /// The run as the resolve stage sees it.
+    #[inline(always)]
+    fn visible_row(&self, table: &mut RunTable<'_>) -> VisibleRow {
+        let (mask, x0, y) = (self.mask, self.x0, self.y);
+        let first_lane = mask.trailing_zeros() as usize;
+        let first_id = self.ids.ids[first_lane];
+        let first = table.get(first_id);
+        // The first primitive's evaluation fills every lane; each other
+        // primitive of the run replaces the lanes it won.
+        let mut barycentric = first.barycentric8(x0, y);
+        let mut triangle = [first.triangle; ROW_LANES];
+        let (first_group, _) = self.ids.equal(first_id);
+        let mut front = if first.front { 0xff } else { 0 };
+        let mut todo = mask & !first_group;
+        let one_triangle = todo == 0;
+        while todo != 0 {
+            let id = self.ids.ids[todo.trailing_zeros() as usize];
+            let (group, keep) = self.ids.equal(id);
+            let other = table.get(id);
+            let lanes = other.barycentric8(x0, y);
+            for (merged, own) in barycentric.iter_mut().zip(&lanes) {
+                for h in 0..2 {
+                    merged[h] = Vec4::select(keep[h], own[h], merged[h]);
+                }
+            }
+            for (k, t) in triangle.iter_mut().enumerate() {
+                if group & (1 << k) != 0 {
+                    *t = other.triangle;
+                }
+            }
+            if other.front {
+                front |= group;
+            } else {
+                front &= !group;
+            }
+            todo &= !group;
+        }
+        let mut depth = [0.0f32; ROW_LANES];
+        if self.reads_depth {
+            match self.depths {
+                // Copied whole (a lane-by-lane copy stalls on store
+                // forwarding); uncovered lanes are replaced below.
+                Some(d) => match d.first_chunk::<ROW_LANES>() {
+                    Some(d) => depth = *d,
+                    None => depth[..d.len()].copy_from_slice(d),
+                },
+                None => {
+                    for (k, d) in depth.iter_mut().enumerate() {
+                        if mask & (1 << k) != 0 {
+                            let id = self.ids.ids[k];
+                            *d = crate::raster::depth_at(&table.prim(id), x0 + k as u32, y);
+                        }
+                    }
+                }
+            }
+            #[cfg(debug_assertions)]
+            for (k, d) in depth.iter().enumerate() {
                 if mask & (1 << k) != 0 {
-                    *d = crate::raster::depth_at(prim, x0 + k as u32, y);
+                    let prim = table.prim(self.ids.ids[k]);
+                    let expected = crate::raster::depth_at(&prim, x0 + k as u32, y);
+                    debug_assert_eq!(d.to_bits(), expected.to_bits());
                 }
             }
         }
-    }
-    #[cfg(debug_assertions)]
-    for (k, d) in depth.iter().enumerate() {
-        if mask & (1 << k) != 0 {
-            let expected = crate::raster::depth_at(prim, x0 + k as u32, y);
-            debug_assert_eq!(d.to_bits(), expected.to_bits());
-        }
-    }
-    if mask != 0xff {
-        // Uncovered lanes copy the first covered one.
-        let first = mask.trailing_zeros() as usize;
-        let (h, j) = (first / 4, first % 4);
-        for half in 0..2 {
-            let bits = (mask >> (4 * half)) & 0xf;
-            let keep = BVec4A::new(bits & 1 != 0, bits & 2 != 0, bits & 4 != 0, bits & 8 != 0);
-            for vertex in &mut barycentric {
-                let fill = Vec4::splat(vertex[h][j]);
-                vertex[half] = Vec4::select(keep, vertex[half], fill);
+        if mask != 0xff {
+            // Uncovered lanes copy the first covered one (their triangle
+            // already is the first primitive's).
+            let (h, j) = (first_lane / 4, first_lane % 4);
+            for half in 0..2 {
+                let keep = half_mask(mask, half);
+                for vertex in &mut barycentric {
+                    let fill = Vec4::splat(vertex[h][j]);
+                    vertex[half] = Vec4::select(keep, vertex[half], fill);
+                }
+            }
+            let fill = depth[first_lane];
+            for (k, d) in depth.iter_mut().enumerate() {
+                if mask & (1 << k) == 0 {
+                    *d = fill;
+                }
+            }
+            if front & (1 << first_lane) != 0 {
+                front |= !mask;
+            } else {
+                front &= mask;
             }
         }
-        for k in 0..ROW_LANES {
-            if mask & (1 << k) == 0 {
-                depth[k] = depth[first];
-            }
+        VisibleRow {
+            mask,
+            one_triangle,
+            triangle,
+            barycentric,
+            depth,
+            front_facing: front,
         }
-    }
-    VisibleRow {
-        mask,
-        one_triangle: true,
-        triangle: [prim.triangle; ROW_LANES],
-        barycentric,
-        depth,
-        front_facing: if front_facing(prim) { 0xff } else { 0 },
     }
 }
 
-/// A run whose covered lanes (`mask`, at least one) belong to several
-/// triangles: one lane at a time.
-#[inline(always)]
-fn mixed_row(
-    cache: &mut WinnerCache<'_>,
-    winners: &[u32],
-    mask: u8,
-    x0: u32,
-    y: u32,
-    depths: Option<&[f32]>,
-) -> VisibleRow {
-    let mut triangle = [0u32; ROW_LANES];
-    let mut b = [[0.0f32; ROW_LANES]; 3];
-    let mut depth = depths.map_or([0.0; ROW_LANES], buffered_depths);
-    let mut front = 0u8;
-    for (k, &w) in winners.iter().enumerate() {
-        if w == NO_WINNER {
-            continue;
-        }
-        let Winner {
-            prim,
-            edges,
-            weights,
-        } = cache.get(w);
-        let x = x0 + k as u32;
-        let lane = weights.barycentric(&edges.at_pixel(x, y), Interpolation::Perspective);
-        for i in 0..3 {
-            b[i][k] = lane[i];
-        }
-        triangle[k] = prim.triangle;
-        let exact = || crate::raster::depth_at(prim, x, y);
-        if depths.is_none() {
-            depth[k] = exact();
-        }
-        debug_assert_eq!(depth[k].to_bits(), exact().to_bits());
-        front |= u8::from(front_facing(prim)) << k;
+#[cfg(test)]
+mod run_id_tests {
+    //! [`RunIds`]' four-lane `f32` comparisons against the per-lane `u32`
+    //! ones.
+
+    use super::*;
+
+    /// Eight lanes drawn from a few ids near `base` (and `NO_WINNER`), by a
+    /// fixed-seed xorshift.
+    fn runs(base: u32, seed: u64) -> Vec<[u32; ROW_LANES]> {
+        let mut state = seed;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        (0..2000)
+            .map(|_| {
+                [0; ROW_LANES].map(|_| match next() % 5 {
+                    0 => NO_WINNER,
+                    k => base + (k as u32 - 1),
+                })
+            })
+            .collect()
     }
-    // Uncovered lanes copy the first covered one.
-    let first = mask.trailing_zeros() as usize;
-    for k in 0..ROW_LANES {
-        if mask & (1 << k) == 0 {
-            triangle[k] = triangle[first];
-            for lanes in &mut b {
-                lanes[k] = lanes[first];
-            }
-            depth[k] = depth[first];
-            front |= ((front >> first) & 1) << k;
-        }
+
+    /// Both forms' `covered` and `equal` (for every winner in the run).
+    fn agree(ids: [u32; ROW_LANES]) -> bool {
+        let (lanes, scalar) = (RunIds::new(ids, true), RunIds::new(ids, false));
+        let bits = |m: [BVec4A; 2]| super::bits(m[0], m[1]);
+        lanes.covered() == scalar.covered()
+            && ids.iter().filter(|&&id| id != NO_WINNER).all(|&id| {
+                let (a, b) = (lanes.equal(id), scalar.equal(id));
+                a.0 == b.0 && bits(a.1) == a.0 && bits(b.1) == b.0
+            })
     }
-    VisibleRow {
-        mask,
-        one_triangle: false,
-        triangle,
-        barycentric: [
-            [Vec4::from_slice(&b[0][..4]), Vec4::from_slice(&b[0][4..])],
-            [Vec4::from_slice(&b[1][..4]), Vec4::from_slice(&b[1][4..])],
-            [Vec4::from_slice(&b[2][..4]), Vec4::from_slice(&b[2][4..])],
-        ],
-        depth,
-        front_facing: front,
+
+    #[test]
+    fn lanes_compare_as_the_ids_do_below_the_exact_limit() {
+        for base in [0, 1000, MAX_EXACT_ID - 4] {
+            assert!(runs(base, 7).into_iter().all(agree), "base {base}");
+        }
+        // The scalar form really is the per-lane truth.
+        let ids = [3, NO_WINNER, 3, 4, 4, NO_WINNER, 5, 3];
+        let scalar = RunIds::new(ids, false);
+        assert_eq!(scalar.covered(), 0b1101_1101);
+        assert_eq!(scalar.equal(3).0, 0b1000_0101);
+    }
+
+    #[test]
+    fn above_the_limit_the_f32_lanes_would_merge_ids() {
+        // Negative test: 2^24 + 1 rounds to 2^24 as an `f32`, so without the
+        // guard two winners would share one lane mask.
+        let ids = [MAX_EXACT_ID, MAX_EXACT_ID + 1, 0, 0, 0, 0, 0, 0];
+        assert!(!agree(ids));
+        assert!(MAX_EXACT_ID as f32 == (MAX_EXACT_ID + 1) as f32);
     }
 }

@@ -70,6 +70,147 @@ pub(crate) struct ClipInfo {
     pub inv_w: [f32; 3],
 }
 
+/// `PackedPrim::y0_tag` bit: the record only refers to its full [`Prim`] in
+/// [`Chunk::big`] (the index in `offsets[0..2]`).
+const PACKED_BIG: i32 = 1;
+/// `PackedPrim::x0_tag` bits that hold the primitive's flags.
+const PACKED_FLAGS: i32 = (FLAG_FRONT | FLAG_SWAPPED) as i32;
+
+/// The stored form of a [`Prim`] between setup and the tile pass: 32 bytes,
+/// aligned to 32, so every record lies in one cache line (48-byte records
+/// straddled two every other time, and the tile pass waits on these loads).
+///
+/// An unclipped, unrotated primitive whose vertices 1 and 2 lie within
+/// ±2^15 sub-pixels (128 px) of vertex 0 and whose vertex 0 fits 30 bits
+/// (every vertex inside the guard band does) is stored whole: vertex 0 in
+/// `x0_tag >> 2` / `y0_tag >> 2`, its `FLAG_FRONT` / `FLAG_SWAPPED` in the
+/// two low bits of `x0_tag`, vertices 1 and 2 as `i16` offsets from vertex 0.
+/// Any other primitive (clipped, rotated, large) is stored whole in
+/// [`Chunk::big`]; its record holds only `PACKED_BIG` and that index.
+/// [`unpack`](Self::unpack) gives back the same `Prim`, field for field.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+pub(crate) struct PackedPrim {
+    /// `x0 << 2 | flags`.
+    x0_tag: i32,
+    /// `y0 << 2`, or `PACKED_BIG`.
+    y0_tag: i32,
+    /// `x1 − x0, y1 − y0, x2 − x0, y2 − y0`; for a big record the index into
+    /// [`Chunk::big`], low and high 16 bits.
+    offsets: [i16; 4],
+    z0: f32,
+    dzdx: f32,
+    dzdy: f32,
+    triangle: u32,
+}
+
+impl PackedPrim {
+    /// The compact record of `p`, or `None` if it needs the full one.
+    #[inline(always)]
+    pub(crate) fn small(p: &Prim) -> Option<PackedPrim> {
+        Self::small_checked(p, true)
+    }
+
+    /// Test builds: a deliberately broken [`small`](Self::small) that packs
+    /// the offsets without checking that they fit an `i16`.
+    #[cfg(test)]
+    pub(crate) fn small_without_range_check(p: &Prim) -> Option<PackedPrim> {
+        Self::small_checked(p, false)
+    }
+
+    #[inline(always)]
+    fn small_checked(p: &Prim, check_range: bool) -> Option<PackedPrim> {
+        let d = [
+            p.x[1].wrapping_sub(p.x[0]),
+            p.y[1].wrapping_sub(p.y[0]),
+            p.x[2].wrapping_sub(p.x[0]),
+            p.y[2].wrapping_sub(p.y[0]),
+        ];
+        let fits16 = !check_range || d.iter().all(|&d| i32::from(d as i16) == d);
+        let fits30 = |v: i32| (v << 2) >> 2 == v;
+        let plain = p.clip == NO_CLIP && p.flags & !(FLAG_FRONT | FLAG_SWAPPED) == 0;
+        (plain && fits16 && fits30(p.x[0]) && fits30(p.y[0])).then(|| PackedPrim {
+            x0_tag: p.x[0] << 2 | p.flags as i32,
+            y0_tag: p.y[0] << 2,
+            offsets: d.map(|d| d as i16),
+            z0: p.z0,
+            dzdx: p.dzdx,
+            dzdy: p.dzdy,
+            triangle: p.triangle,
+        })
+    }
+
+    /// The record of a primitive stored whole at `big[index]`.
+    #[inline(always)]
+    fn big(index: u32, p: &Prim) -> PackedPrim {
+        PackedPrim {
+            x0_tag: 0,
+            y0_tag: PACKED_BIG,
+            offsets: [index as u16 as i16, (index >> 16) as u16 as i16, 0, 0],
+            z0: p.z0,
+            dzdx: p.dzdx,
+            dzdy: p.dzdy,
+            triangle: p.triangle,
+        }
+    }
+
+    /// The primitive this record stands for (`big`: its chunk's full records).
+    #[inline(always)]
+    pub(crate) fn unpack(&self, big: &[Prim]) -> Prim {
+        if self.y0_tag & PACKED_BIG != 0 {
+            let index = u32::from(self.offsets[0] as u16) | u32::from(self.offsets[1] as u16) << 16;
+            return big[index as usize];
+        }
+        let (x0, y0) = (self.x0_tag >> 2, self.y0_tag >> 2);
+        let d = self.offsets.map(i32::from);
+        Prim {
+            x: [x0, x0 + d[0], x0 + d[2]],
+            y: [y0, y0 + d[1], y0 + d[3]],
+            z0: self.z0,
+            dzdx: self.dzdx,
+            dzdy: self.dzdy,
+            triangle: self.triangle,
+            flags: (self.x0_tag & PACKED_FLAGS) as u32,
+            clip: NO_CLIP,
+        }
+    }
+}
+
+/// Where setup stores its primitives: a plain list (test builds) or a
+/// chunk's packed records.
+pub(crate) trait PrimSink {
+    /// Appends one primitive.
+    fn push(&mut self, p: Prim);
+}
+
+impl PrimSink for Vec<Prim> {
+    #[inline(always)]
+    fn push(&mut self, p: Prim) {
+        Vec::push(self, p);
+    }
+}
+
+/// A chunk's primitive storage as a [`PrimSink`].
+pub(crate) struct PackedSink<'a> {
+    /// One record per primitive, in order.
+    pub packed: &'a mut Vec<PackedPrim>,
+    /// The full records of the primitives that need one.
+    pub big: &'a mut Vec<Prim>,
+}
+
+impl PrimSink for PackedSink<'_> {
+    #[inline(always)]
+    fn push(&mut self, p: Prim) {
+        match PackedPrim::small(&p) {
+            Some(small) => self.packed.push(small),
+            None => {
+                self.packed.push(PackedPrim::big(self.big.len() as u32, &p));
+                self.big.push(p);
+            }
+        }
+    }
+}
+
 /// The target geometry, derived once per draw.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Viewport {
@@ -295,9 +436,8 @@ pub(crate) fn project_vertex(p: Vec4, s: &SetupState) -> ProjectedVertex {
     }
 }
 
-/// Sets up one triangle (indices already checked), appending its
-/// primitive(s) to `prims` (and clip records to `clips`).
-#[inline(always)]
+/// [`setup_triangle_into`] a plain list (test builds).
+#[cfg(test)]
 pub(crate) fn setup_triangle(
     s: &SetupState,
     triangle: u32,
@@ -305,6 +445,21 @@ pub(crate) fn setup_triangle(
     projected: &[ProjectedVertex],
     position: &impl Fn(u32) -> Vec4,
     prims: &mut Vec<Prim>,
+    clips: &mut Vec<ClipInfo>,
+) -> Outcome {
+    setup_triangle_into(s, triangle, idx, projected, position, prims, clips)
+}
+
+/// Sets up one triangle (indices already checked), appending its
+/// primitive(s) to `prims` (and clip records to `clips`).
+#[inline(always)]
+pub(crate) fn setup_triangle_into(
+    s: &SetupState,
+    triangle: u32,
+    idx: [u32; 3],
+    projected: &[ProjectedVertex],
+    position: &impl Fn(u32) -> Vec4,
+    prims: &mut impl PrimSink,
     clips: &mut Vec<ClipInfo>,
 ) -> Outcome {
     let v = idx.map(|i| projected[i as usize]);
@@ -360,7 +515,7 @@ fn clip_triangle(
     triangle: u32,
     p: [Vec4; 3],
     union: u32,
-    prims: &mut Vec<Prim>,
+    prims: &mut impl PrimSink,
     clips: &mut Vec<ClipInfo>,
 ) {
     const MAX: usize = 16;
@@ -508,7 +663,7 @@ fn emit(
     triangle: u32,
     mut v: [WindowVertex; 3],
     clip: Option<ClipInfo>,
-    prims: &mut Vec<Prim>,
+    prims: &mut impl PrimSink,
     clips: &mut Vec<ClipInfo>,
 ) -> bool {
     let e1x = (v[1].x - v[0].x) as i64;
@@ -582,7 +737,7 @@ fn push_rotated(
     area2: i64,
     clip: Option<ClipInfo>,
     flags: u32,
-    prims: &mut Vec<Prim>,
+    prims: &mut impl PrimSink,
     clips: &mut Vec<ClipInfo>,
 ) {
     let (v, clip, flags) = rotate_to_smallest_depth(v, clip, flags);
@@ -598,7 +753,7 @@ fn push_prim(
     area2: i64,
     clip: Option<ClipInfo>,
     flags: u32,
-    prims: &mut Vec<Prim>,
+    prims: &mut impl PrimSink,
     clips: &mut Vec<ClipInfo>,
 ) {
     let area2 = area2.unsigned_abs() as f64;
@@ -656,7 +811,10 @@ pub(crate) fn pixel_bounds(p: &Prim, vp: &Viewport) -> Option<[u32; 4]> {
 /// submission order.
 #[derive(Debug, Default)]
 pub(crate) struct Chunk {
-    pub prims: Vec<Prim>,
+    /// One record per primitive, in setup order (see [`Chunk::prim`]).
+    pub prims: Vec<PackedPrim>,
+    /// The full records of the primitives a [`PackedPrim`] cannot hold.
+    pub big: Vec<Prim>,
     pub clips: Vec<ClipInfo>,
     /// `items[offsets[t]..offsets[t + 1]]` are the prims touching tile `t`.
     pub offsets: Vec<u32>,
@@ -667,6 +825,14 @@ pub(crate) struct Chunk {
     /// `[x0, y0, x1, y1]`), and fill cursors.
     ranges: Vec<[u16; 4]>,
     cursor: Vec<u32>,
+}
+
+impl Chunk {
+    /// Primitive `i` of the chunk (an index from `items`).
+    #[inline(always)]
+    pub fn prim(&self, i: u32) -> Prim {
+        self.prims[i as usize].unpack(&self.big)
+    }
 }
 
 /// Sets up and bins one chunk of triangles into `chunk`, reusing its
@@ -680,6 +846,7 @@ pub(crate) fn build_chunk(
     position: &impl Fn(u32) -> Vec4,
 ) {
     chunk.prims.clear();
+    chunk.big.clear();
     chunk.clips.clear();
     chunk.culled = 0;
     chunk.clipped = 0;
@@ -690,15 +857,11 @@ pub(crate) fn build_chunk(
             continue;
         }
         let id = (first_triangle + k) as u32;
-        match setup_triangle(
-            s,
-            id,
-            tri,
-            projected,
-            position,
-            &mut chunk.prims,
-            &mut chunk.clips,
-        ) {
+        let mut sink = PackedSink {
+            packed: &mut chunk.prims,
+            big: &mut chunk.big,
+        };
+        match setup_triangle_into(s, id, tri, projected, position, &mut sink, &mut chunk.clips) {
             Outcome::Culled => chunk.culled += 1,
             Outcome::Drawn => {}
             Outcome::Clipped => chunk.clipped += 1,
@@ -713,6 +876,7 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     let tx = vp.tiles_x as usize;
     let Chunk {
         prims,
+        big,
         offsets,
         items,
         ranges,
@@ -723,7 +887,7 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     offsets.clear();
     offsets.resize(tiles + 1, 0);
     for p in prims.iter() {
-        match pixel_bounds(p, vp) {
+        match pixel_bounds(&p.unpack(big), vp) {
             Some([x0, y0, x1, y1]) => {
                 // Tile range `[r0, r2) × [r1, r3)`.
                 let r = [

@@ -384,7 +384,8 @@ pub struct VisibleRow {
     /// `barycentric[i][k / 4][k % 4]` is the weight of vertex `i` at lane
     /// `k` (the layout of [`RowWeights`]).
     pub barycentric: RowWeights,
-    /// [`Visible::depth`] per lane.
+    /// [`Visible::depth`] per lane (`0.0` in every lane when the resolve
+    /// stage does not read it: [`Resolve::reads_depth`]).
     pub depth: [f32; ROW_LANES],
     /// Bit `k` set: lane `k`'s triangle faces the viewer
     /// ([`Visible::front_facing`]).
@@ -432,6 +433,15 @@ impl VisibleRow {
 pub trait Resolve<P>: Sync {
     /// The pixel `(x, y)` from its nearest triangle.
     fn resolve(&self, x: u32, y: u32, visible: &Visible) -> P;
+
+    /// Whether this stage reads [`Visible::depth`] / [`VisibleRow::depth`]
+    /// (default `true`). A stage that returns `false` gets `0.0` there in
+    /// [`resolve_row`](Self::resolve_row)'s runs (and the rasterizer skips
+    /// fetching or evaluating the depth); every other field is unchanged.
+    #[inline(always)]
+    fn reads_depth(&self) -> bool {
+        true
+    }
 
     /// Four horizontally adjacent pixels `(x + k, y)`, `k < 4`: writes
     /// `out[k]` for every lane whose `visible[k]` is `Some` and leaves the

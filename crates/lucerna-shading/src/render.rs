@@ -641,6 +641,12 @@ impl<S: PixelSink> Resolve<S::Pixel> for PhongResolve<'_, '_, '_, S> {
         self.sink.pixel(self.context.pixel_color(visible))
     }
 
+    /// Lighting needs no depth.
+    #[inline(always)]
+    fn reads_depth(&self) -> bool {
+        false
+    }
+
     /// Four pixels of one material: one [`shade_x4`], encoded four at a
     /// time. The sink clamps (both sinks clamp to [0, 1] first, and clamping
     /// twice is clamping once), so the clamp of
@@ -670,11 +676,16 @@ impl<S: PixelSink> Resolve<S::Pixel> for PhongResolve<'_, '_, '_, S> {
         {
             // Both halves covered: one eight-lane evaluation when they share
             // a material (always, on one triangle).
-            let quads = [
-                Quad::from_row(row, 0, two_sided),
-                Quad::from_row(row, 1, two_sided),
-            ];
-            if let Some(lit) = self.context.shade_lanes_x8(&quads, row.one_triangle) {
+            let lit = if row.one_triangle {
+                Some(self.context.shade_one_triangle_x8(row))
+            } else {
+                let quads = [
+                    Quad::from_row(row, 0, two_sided),
+                    Quad::from_row(row, 1, two_sided),
+                ];
+                self.context.shade_lanes_x8(&quads)
+            };
+            if let Some(lit) = lit {
                 for (h, lit) in lit.into_iter().enumerate() {
                     let pixels = self.sink.pixels_x4(lit);
                     let out = &mut out[4 * h..4 * h + 4];
@@ -825,6 +836,13 @@ impl Quad {
             one_triangle: row.one_triangle || triangle.iter().all(|&t| t == triangle[0]),
         }
     }
+}
+
+/// A triangle's three world positions and normals, each splatted into four
+/// lanes (see [`ShadeContext::splat_corners`]).
+struct Corners {
+    position: [Vec3x4; 3],
+    normal: [Vec3x4; 3],
 }
 
 /// `Vec3::normalize_or_zero` per lane: the reciprocal of the square root of
@@ -1362,24 +1380,58 @@ impl ShadeContext<'_, '_> {
     /// bits), without gathering twelve vertex attributes per pixel.
     #[inline(always)]
     fn surface_points_x4_one_triangle(&self, quad: &Quad) -> (Vec3x4, Vec3x4) {
-        let g = self.geometry;
-        let [a, b, c] = g.triangles[quad.triangle[0] as usize].map(|i| i as usize);
-        let [w0, w1, w2] = quad.weights;
-        let blend = |pa: Vec3, pb: Vec3, pc: Vec3| Vec3x4 {
-            x: Vec4::splat(pa.x) * w0 + Vec4::splat(pb.x) * w1 + Vec4::splat(pc.x) * w2,
-            y: Vec4::splat(pa.y) * w0 + Vec4::splat(pb.y) * w1 + Vec4::splat(pc.y) * w2,
-            z: Vec4::splat(pa.z) * w0 + Vec4::splat(pb.z) * w1 + Vec4::splat(pc.z) * w2,
+        let corners = self.splat_corners(quad.triangle[0]);
+        self.surface_points_of_corners(&corners, quad.weights, quad.back.any())
+    }
+
+    /// [`surface_points_x4_one_triangle`](Self::surface_points_x4_one_triangle)
+    /// of both halves of a run whose lanes all lie on one triangle: its
+    /// vertices read and splatted once for the eight lanes (a one-triangle
+    /// run has one facing in every lane).
+    #[inline(always)]
+    fn surface_points_x8_one_triangle(&self, row: &VisibleRow) -> ([Vec3x4; 2], [Vec3x4; 2]) {
+        let corners = self.splat_corners(row.triangle[0]);
+        let back = self.two_sided && row.front_facing & 1 == 0;
+        let half = |h: usize| {
+            let w = &row.barycentric;
+            self.surface_points_of_corners(&corners, [w[0][h], w[1][h], w[2][h]], back)
         };
-        let position = blend(
-            g.world_position[a],
-            g.world_position[b],
-            g.world_position[c],
-        );
-        let mut normal = blend(g.world_normal[a], g.world_normal[b], g.world_normal[c]);
+        let (low, high) = (half(0), half(1));
+        ([low.0, high.0], [low.1, high.1])
+    }
+
+    /// The world positions and normals of a triangle's three vertices,
+    /// each splatted into four lanes.
+    #[inline(always)]
+    fn splat_corners(&self, triangle: u32) -> Corners {
+        let g = self.geometry;
+        let [a, b, c] = g.triangles[triangle as usize].map(|i| i as usize);
+        Corners {
+            position: [a, b, c].map(|i| Vec3x4::splat(g.world_position[i])),
+            normal: [a, b, c].map(|i| Vec3x4::splat(g.world_normal[i])),
+        }
+    }
+
+    /// [`surface_point`](Self::surface_point) of four lanes on the triangle
+    /// of `corners` with barycentrics `weights` (`back`: flip the normals).
+    #[inline(always)]
+    fn surface_points_of_corners(
+        &self,
+        corners: &Corners,
+        [w0, w1, w2]: [Vec4; 3],
+        back: bool,
+    ) -> (Vec3x4, Vec3x4) {
+        let blend = |[a, b, c]: &[Vec3x4; 3]| Vec3x4 {
+            x: a.x * w0 + b.x * w1 + c.x * w2,
+            y: a.y * w0 + b.y * w1 + c.y * w2,
+            z: a.z * w0 + b.z * w1 + c.z * w2,
+        };
+        let position = blend(&corners.position);
+        let mut normal = blend(&corners.normal);
         if self.normals == NormalInterpolation::Renormalize {
             normal = normalize_or_zero_x4(normal);
         }
-        if quad.back.any() {
+        if back {
             normal = Vec3x4 {
                 x: -normal.x,
                 y: -normal.y,
@@ -1419,20 +1471,20 @@ impl ShadeContext<'_, '_> {
     }
 
     /// [`shade_lanes_x4`](Self::shade_lanes_x4) of two quads through one
-    /// [`shade_x8`] (`one_triangle`: all eight lanes on one triangle), or
-    /// `None` when their lanes do not all share a material.
+    /// [`shade_x8`], or `None` when their lanes do not all share a material
+    /// (a run on one triangle goes through
+    /// [`shade_one_triangle_x8`](Self::shade_one_triangle_x8)).
     #[inline(always)]
-    fn shade_lanes_x8(&self, quads: &[Quad; 2], one_triangle: bool) -> Option<[Vec3x4; 2]> {
+    fn shade_lanes_x8(&self, quads: &[Quad; 2]) -> Option<[Vec3x4; 2]> {
         let g = self.geometry;
         let material = g.material_of_triangle(quads[0].triangle[0]);
-        let shared = one_triangle
-            || match g.triangle_materials {
-                TriangleMaterials::Single => true,
-                TriangleMaterials::PerTriangle(_) => quads
-                    .iter()
-                    .flat_map(|q| q.triangle)
-                    .all(|t| std::ptr::eq(g.material_of_triangle(t), material)),
-            };
+        let shared = match g.triangle_materials {
+            TriangleMaterials::Single => true,
+            TriangleMaterials::PerTriangle(_) => quads
+                .iter()
+                .flat_map(|q| q.triangle)
+                .all(|t| std::ptr::eq(g.material_of_triangle(t), material)),
+        };
         if !shared {
             return None;
         }
@@ -1448,6 +1500,21 @@ impl ShadeContext<'_, '_> {
             [a.1, b.1],
             self.eye,
         ))
+    }
+
+    /// [`shade_lanes_x8`](Self::shade_lanes_x8) of a run whose eight lanes
+    /// lie on one triangle (so they share its material).
+    #[inline(always)]
+    fn shade_one_triangle_x8(&self, row: &VisibleRow) -> [Vec3x4; 2] {
+        let (position, normal) = self.surface_points_x8_one_triangle(row);
+        shade_x8(
+            self.geometry.material_of_triangle(row.triangle[0]),
+            self.lights,
+            self.specular,
+            position,
+            normal,
+            self.eye,
+        )
     }
 
     /// [`pixel_color`](Self::pixel_color) of up to four pixels, lit four at

@@ -2,6 +2,7 @@
 
 mod depth;
 mod outcode;
+mod packed;
 mod paths;
 mod resolve_rows;
 mod support;

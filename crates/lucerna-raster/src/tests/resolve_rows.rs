@@ -220,3 +220,86 @@ fn a_shifted_lane_is_caught() {
     let (forward, deferred) = both(RasterConfig::default(), 1, &recorder);
     assert!(differing(&forward, &deferred) > 1000);
 }
+
+/// A [`Recorder`] behind a resolve stage that does not read depth
+/// ([`Resolve::reads_depth`] false).
+struct WithoutDepth<'a>(&'a Recorder);
+
+impl Resolve<Record> for WithoutDepth<'_> {
+    fn resolve(&self, x: u32, y: u32, v: &Visible) -> Record {
+        self.0.resolve(x, y, v)
+    }
+
+    fn reads_depth(&self) -> bool {
+        false
+    }
+
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [Record]) {
+        self.0.resolve_row(x, y, row, out);
+    }
+}
+
+/// `records` with every depth replaced by `0.0`.
+fn without_depth(records: &Buffer2d<Record>) -> Vec<Record> {
+    records
+        .as_slice()
+        .iter()
+        .map(|r| r.map(|(b, _, t, f)| (b, 0.0f32.to_bits(), t, f)))
+        .collect()
+}
+
+#[test]
+fn runs_without_depth_carry_the_same_lanes_and_zero_depth() {
+    for seed in 1..3 {
+        for config in configs() {
+            let recorder = Recorder {
+                shift: 0,
+                violations: Mutex::default(),
+                runs: Mutex::default(),
+            };
+            let (vertices, triangles) = scene(seed, 120);
+            let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
+            let mut forward = Buffer2d::new(333, 217, None);
+            Rasterizer::new(config).draw(
+                &vertices,
+                &triangles,
+                &|f: &Fragment<Vec3>| Some(record(f.varying, f.depth, f.triangle, f.front_facing)),
+                None,
+                &mut forward,
+            );
+            let mut deferred = Buffer2d::new(333, 217, None);
+            Rasterizer::new(config).draw_deferred_x4(
+                &positions,
+                &triangles,
+                &WithoutDepth(&recorder),
+                None,
+                &mut deferred,
+            );
+            let violations = recorder.violations.into_inner().unwrap();
+            assert!(
+                violations.is_empty(),
+                "{:?}",
+                &violations[..5.min(violations.len())]
+            );
+            assert_eq!(
+                without_depth(&forward),
+                deferred.as_slice(),
+                "seed {seed} {config:?}"
+            );
+            // Negative test: a resolve that reads depth gets the real
+            // depths, which the zero-depth comparison tells apart.
+            let reading = Recorder {
+                shift: 0,
+                violations: Mutex::default(),
+                runs: Mutex::default(),
+            };
+            let (_, with_depth) = both(config, seed, &reading);
+            let differ = without_depth(&forward)
+                .iter()
+                .zip(with_depth.as_slice())
+                .filter(|(a, b)| a != b)
+                .count();
+            assert!(differ > 10_000, "{differ}");
+        }
+    }
+}
