@@ -325,6 +325,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
     rule: EdgeRule,
     depth: &mut [f32],
     depth_write: bool,
+    mut ranked: Option<Ranked<'_>>,
     mut on_pass: F,
 ) {
     let Some([bx0, by0, bx1, by1]) = pixel_bounds(p, vp) else {
@@ -350,6 +351,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
                     rect,
                     depth,
                     depth_write,
+                    ranked.as_mut(),
                     &mut on_pass,
                     x,
                     y,
@@ -456,6 +458,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
                             row,
                             depth,
                             depth_write,
+                            ranked.as_mut(),
                             &mut on_pass,
                             [0, 1, 2].map(|i| start[i] + e.bias[i]),
                             lane_step,
@@ -482,6 +485,7 @@ fn row8<T: DepthFn, F: Visit>(
     row: usize,
     depth: &mut [f32],
     depth_write: bool,
+    ranked: Option<&mut Ranked<'_>>,
     on_pass: &mut F,
     edges0: [i64; 3],
     lane_step: [i64; 3],
@@ -494,9 +498,28 @@ fn row8<T: DepthFn, F: Visit>(
             .clamp(0.0, 1.0);
     }
     let stored: &mut [f32; 8] = (&mut depth[row..row + 8]).try_into().expect("8 lanes");
-    let lo = T::passes4(Vec4::from_slice(&z[..4]), Vec4::from_slice(&stored[..4])).bitmask();
-    let hi = T::passes4(Vec4::from_slice(&z[4..]), Vec4::from_slice(&stored[4..])).bitmask();
-    let mask = (lo | hi << 4) as u8 & covered;
+    let (z_lo, z_hi) = (Vec4::from_slice(&z[..4]), Vec4::from_slice(&z[4..]));
+    let (s_lo, s_hi) = (
+        Vec4::from_slice(&stored[..4]),
+        Vec4::from_slice(&stored[4..]),
+    );
+    let mut lo = T::passes4(z_lo, s_lo);
+    let mut hi = T::passes4(z_hi, s_hi);
+    if let Some(r) = &ranked {
+        // Ties go to the earlier submission (see [`Ranked`]).
+        let ranks = &r.ranks[row..row + 8];
+        let rank = Vec4::splat(r.rank);
+        let earlier = |stored: Vec4| {
+            #[cfg(test)]
+            if LATER_TIES_WIN.load(std::sync::atomic::Ordering::Relaxed) {
+                return rank.cmpgt(stored);
+            }
+            rank.cmplt(stored)
+        };
+        lo |= z_lo.cmpeq(s_lo) & earlier(Vec4::from_slice(&ranks[..4]));
+        hi |= z_hi.cmpeq(s_hi) & earlier(Vec4::from_slice(&ranks[4..]));
+    }
+    let mask = (lo.bitmask() | hi.bitmask() << 4) as u8 & covered;
     if mask == 0 {
         return;
     }
@@ -519,7 +542,46 @@ fn row8<T: DepthFn, F: Visit>(
                 }
             }
         }
+        if let Some(r) = ranked {
+            let ranks: &mut [f32; 8] = (&mut r.ranks[row..row + 8]).try_into().expect("8 lanes");
+            if kept == 0xff {
+                *ranks = [r.rank; 8];
+            } else {
+                for k in 0..8 {
+                    if kept & (1 << k) != 0 {
+                        ranks[k] = r.rank;
+                    }
+                }
+            }
+        }
     }
+}
+
+/// The tile's submission ranks, for drawing its primitives out of
+/// submission order with the result of drawing them in order.
+///
+/// With a strict test (`Less`, `Greater`) and depth writes, the fragment
+/// that ends up in a pixel is the first in submission order among those
+/// with the best depth: a later fragment with an equal depth fails (`z < z`
+/// is false), and an earlier one that was equal to the final depth would
+/// have made every later one at that depth fail. So with each stored depth
+/// kept with the rank of its fragment, the test "better depth, or an equal
+/// depth and an earlier rank" keeps exactly that fragment whatever the
+/// order the fragments come in (NaN depths pass neither). Ranks start at
+/// 1; 0 marks the clear value, which no fragment ties with (a fragment
+/// equal to the clear depth fails `Less` and `Greater`).
+/// Test builds: ties in depth go to the later submission instead (the
+/// broken variant `tests::reorder` must catch).
+#[cfg(test)]
+pub(crate) static LATER_TIES_WIN: std::sync::atomic::AtomicBool =
+    std::sync::atomic::AtomicBool::new(false);
+
+pub(crate) struct Ranked<'a> {
+    /// The rank of the fragment whose depth is stored, per tile pixel
+    /// (exact in `f32`: the caller keeps ranks below 2^24).
+    pub ranks: &'a mut [f32],
+    /// The rank of the primitive being drawn.
+    pub rank: f32,
 }
 
 /// Depth test and fragment hand-off of one covered sample.
@@ -529,6 +591,7 @@ fn visit_sample<T: DepthFn, F: Visit>(
     rect: &TileRect,
     depth: &mut [f32],
     depth_write: bool,
+    ranked: Option<&mut Ranked<'_>>,
     on_pass: &mut F,
     x: u32,
     y: u32,
@@ -538,8 +601,26 @@ fn visit_sample<T: DepthFn, F: Visit>(
 ) {
     let z = depth_in_row(p, row_depth, x);
     let idx = (row + (x - rect.x0) as usize) & (TILE_PIXELS - 1);
-    if T::passes(z, depth[idx]) && on_pass.sample(idx, x, y, z, edges) && depth_write {
+    let passes = match &ranked {
+        None => T::passes(z, depth[idx]),
+        Some(r) => {
+            let stored_rank = r.ranks[idx & (TILE_PIXELS - 1)];
+            #[cfg(test)]
+            let earlier = if LATER_TIES_WIN.load(std::sync::atomic::Ordering::Relaxed) {
+                r.rank > stored_rank
+            } else {
+                r.rank < stored_rank
+            };
+            #[cfg(not(test))]
+            let earlier = r.rank < stored_rank;
+            T::passes(z, depth[idx]) || (z == depth[idx] && earlier)
+        }
+    };
+    if passes && on_pass.sample(idx, x, y, z, edges) && depth_write {
         depth[idx] = z;
+        if let Some(r) = ranked {
+            r.ranks[idx & (TILE_PIXELS - 1)] = r.rank;
+        }
     }
 }
 

@@ -8,8 +8,8 @@ use rayon::prelude::*;
 
 use crate::buffer::Buffer2d;
 use crate::raster::{
-    EdgeRule, Edges, RowSamples, TILE_PIXELS, TileRect, Visit, Weights, front_facing, lane_count,
-    raster_prim, with_depth_test,
+    EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit, Weights, front_facing,
+    lane_count, raster_prim, with_depth_test,
 };
 use crate::setup::{
     CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
@@ -115,6 +115,15 @@ fn for_each_prim(chunks: &[Chunk], t: usize, mut f: impl FnMut(u32, &Chunk, u32,
             f(c as u32, chunk, i, &chunk.prim(i));
         }
     }
+}
+
+/// The number of primitives binned to tile `t`.
+#[inline]
+fn tile_prim_count(chunks: &[Chunk], t: usize) -> usize {
+    chunks
+        .iter()
+        .map(|c| (c.offsets[t + 1] - c.offsets[t]) as usize)
+        .sum()
 }
 
 /// Whether no primitive is binned to tile `t` (its pixels keep the clear
@@ -419,8 +428,8 @@ impl Rasterizer {
             .into_par_iter()
             .enumerate()
             .map_init(
-                || vec![clear_depth; TILE_PIXELS],
-                |depth, (t, mut rows)| {
+                || (vec![clear_depth; TILE_PIXELS], Vec::new()),
+                |(depth, ranks), (t, mut rows)| {
                     // Colour is written straight into the target's rows (no
                     // tile-local copy to store back); depth stays tile-local.
                     for row in rows.iter_mut() {
@@ -439,6 +448,7 @@ impl Rasterizer {
                         shader,
                         &mut rows,
                         depth,
+                        Some(ranks),
                     )
                 },
             )
@@ -490,6 +500,7 @@ impl Rasterizer {
                         shader,
                         &mut colour_rows,
                         depth,
+                        None,
                     );
                     store_tile(&mut depth_rows, depth);
                     n
@@ -535,7 +546,7 @@ impl Rasterizer {
                     let rect = tile_rect(&vp, t);
                     for_each_prim(&built.chunks, t, |_, _, _, p| {
                         let e = Edges::new(p, self.rule);
-                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, KeepAll));
+                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll));
                     });
                     store_tile(&mut rows, tile);
                 },
@@ -545,6 +556,15 @@ impl Rasterizer {
 
     /// Draws the primitives of one tile with the fragment shader; returns the
     /// number of shader calls.
+    ///
+    /// With `ranks` (a reusable buffer), a shader that is
+    /// [`FragmentShader::ORDER_FREE`], a strict depth test (`Less`,
+    /// `Greater`) and depth writes, the tile's front-facing primitives are
+    /// drawn first and its back-facing ones after them, ties in depth going
+    /// to the earlier submission ([`Ranked`]): the same pixels as drawing
+    /// in submission order, but the back faces of closed meshes, which are
+    /// then mostly hidden, are no longer shaded before the front faces
+    /// overdraw them.
     fn shade_tile<V: Varying, P: Copy, S: FragmentShader<V, P>>(
         &self,
         chunks: &[Chunk],
@@ -555,61 +575,98 @@ impl Rasterizer {
         shader: &S,
         colour: &mut [&mut [P]],
         depth: &mut [f32],
+        ranks: Option<&mut Vec<f32>>,
     ) -> u64 {
         let cfg = &self.config;
         let rect = tile_rect(vp, t);
         let mut count = 0u64;
         let interpolate = size_of::<V>() != 0 && cfg.interpolation != Interpolation::Flat;
-        for_each_prim(chunks, t, |_, chunk, _, p| {
-            // Setup only emits triangles whose indices are in range. Nothing
-            // is fetched for a zero-sized varying (flat shading's `()`), and
-            // the interpolation weights only at the first fragment that uses them.
-            let (values, original_w) = if size_of::<V>() == 0 {
-                ([vertices[0].varying; 3], [1.0; 3])
-            } else {
-                // Explicit indexing: `array::map` closures do not always inline.
-                let [a, b, c] = triangles[p.triangle as usize];
-                let (a, b, c) = (
-                    &vertices[a as usize],
-                    &vertices[b as usize],
-                    &vertices[c as usize],
-                );
-                (
-                    [a.varying, b.varying, c.varying],
-                    [a.position.w, b.position.w, c.position.w],
-                )
-            };
-            let flat = match cfg.provoking_vertex {
-                ProvokingVertex::First => values[0],
-                ProvokingVertex::Last => values[2],
-            };
-            let e = Edges::new(p, self.rule);
-            let mut visit = ShadeVisitor {
-                prim: p,
-                edges: &e,
-                interpolation: cfg.interpolation,
-                interpolate,
-                values,
-                weights: (!interpolate).then_some(Weights::UNUSED),
-                clips: &chunk.clips,
-                original_w,
-                flat,
-                front: front_facing(p),
-                shader,
-                colour,
-                count: &mut count,
-            };
-            with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(
-                p,
-                &e,
-                &rect,
-                vp,
-                self.rule,
-                depth,
-                cfg.depth_write,
-                &mut visit,
-            ));
-        });
+        // A macro, not a closure: the body must inline into both loops.
+        macro_rules! draw_prim {
+            ($chunk:expr, $p:expr, $ranked:expr) => {{
+                let (chunk, p): (&Chunk, &Prim) = ($chunk, $p);
+                let ranked: Option<Ranked<'_>> = $ranked;
+                // Setup only emits triangles whose indices are in range. Nothing
+                // is fetched for a zero-sized varying (flat shading's `()`), and
+                // the interpolation weights only at the first fragment that uses them.
+                let (values, original_w) = if size_of::<V>() == 0 {
+                    ([vertices[0].varying; 3], [1.0; 3])
+                } else {
+                    // Explicit indexing: `array::map` closures do not always inline.
+                    let [a, b, c] = triangles[p.triangle as usize];
+                    let (a, b, c) = (
+                        &vertices[a as usize],
+                        &vertices[b as usize],
+                        &vertices[c as usize],
+                    );
+                    (
+                        [a.varying, b.varying, c.varying],
+                        [a.position.w, b.position.w, c.position.w],
+                    )
+                };
+                let flat = match cfg.provoking_vertex {
+                    ProvokingVertex::First => values[0],
+                    ProvokingVertex::Last => values[2],
+                };
+                let e = Edges::new(p, self.rule);
+                let mut visit = ShadeVisitor {
+                    prim: p,
+                    edges: &e,
+                    interpolation: cfg.interpolation,
+                    interpolate,
+                    values,
+                    weights: (!interpolate).then_some(Weights::UNUSED),
+                    clips: &chunk.clips,
+                    original_w,
+                    flat,
+                    front: front_facing(p),
+                    shader,
+                    colour: &mut *colour,
+                    count: &mut count,
+                };
+                with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(
+                    p,
+                    &e,
+                    &rect,
+                    vp,
+                    self.rule,
+                    depth,
+                    cfg.depth_write,
+                    ranked,
+                    &mut visit,
+                ));
+            }};
+        }
+        let reorder = S::ORDER_FREE
+            && cfg.depth_write
+            && matches!(cfg.depth_test, DepthTest::Less | DepthTest::Greater)
+            && tile_prim_count(chunks, t) < 1 << 24;
+        if !S::ORDER_FREE {
+            // Known at compile time: the plain loop, nothing else compiled.
+            for_each_prim(chunks, t, |_, chunk, _, p| draw_prim!(chunk, p, None));
+            return count;
+        }
+        // One closure for both orders (one copy of the walk: measured
+        // faster than a copy per loop).
+        let mut draw =
+            |chunk: &Chunk, p: &Prim, ranked: Option<Ranked<'_>>| draw_prim!(chunk, p, ranked);
+        match ranks {
+            Some(ranks) if reorder => {
+                ranks.clear();
+                ranks.resize(TILE_PIXELS, 0.0);
+                for front in [true, false] {
+                    let mut rank = 0.0f32;
+                    for_each_prim(chunks, t, |_, chunk, _, p| {
+                        rank += 1.0;
+                        if front_facing(p) == front {
+                            let ranks = &mut ranks[..];
+                            draw(chunk, p, Some(Ranked { ranks, rank }));
+                        }
+                    });
+                }
+            }
+            _ => for_each_prim(chunks, t, |_, chunk, _, p| draw(chunk, p, None)),
+        }
         count
     }
 
@@ -690,6 +747,7 @@ impl Rasterizer {
                             self.rule,
                             depth,
                             cfg.depth_write,
+                            None,
                             &mut visit,
                         ));
                         if visit.used {

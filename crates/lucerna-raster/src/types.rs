@@ -290,6 +290,17 @@ impl<V: Varying> FragmentRow<V> {
 /// The per-fragment stage: a colour, or `None` to discard the fragment
 /// (a discarded fragment writes neither colour nor depth).
 pub trait FragmentShader<V, P>: Sync {
+    /// `true` promises that [`shade`](Self::shade) (and
+    /// [`shade_row`](Self::shade_row)) never discards and that a fragment's
+    /// pixel depends on nothing but the fragment. The rasterizer may then
+    /// draw a tile's primitives out of submission order (with `Less` or
+    /// `Greater` and depth writes: front faces first, then back faces, ties
+    /// in depth still won by the earlier submission), so that fewer
+    /// fragments are shaded and then overdrawn: the same image, fewer
+    /// shader calls. Default `false` (every fragment that passes the depth
+    /// test in submission order is shaded).
+    const ORDER_FREE: bool = false;
+
     /// Shades one fragment.
     fn shade(&self, fragment: &Fragment<V>) -> Option<P>;
 

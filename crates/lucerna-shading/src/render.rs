@@ -420,6 +420,9 @@ impl PixelSink for Encoded {
 struct GouraudShader<'s, S>(&'s S);
 
 impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for GouraudShader<'_, S> {
+    /// Never discards; the pixel is a function of the fragment.
+    const ORDER_FREE: bool = true;
+
     #[inline(always)]
     fn shade(&self, fragment: &Fragment<Vec3>) -> Option<S::Pixel> {
         Some(self.0.pixel(fragment.varying))
@@ -505,6 +508,9 @@ impl<S: PixelSink> Resolve<S::Pixel> for GouraudResolve<'_, S> {
 struct TwoSidedGouraudShader<'s, S>(&'s S);
 
 impl<S: PixelSink> FragmentShader<(Vec3, Vec3), S::Pixel> for TwoSidedGouraudShader<'_, S> {
+    /// Never discards; the pixel is a function of the fragment.
+    const ORDER_FREE: bool = true;
+
     #[inline(always)]
     fn shade(&self, fragment: &Fragment<(Vec3, Vec3)>) -> Option<S::Pixel> {
         let (front, back) = fragment.varying;

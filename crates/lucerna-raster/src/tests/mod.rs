@@ -4,6 +4,7 @@ mod depth;
 mod outcode;
 mod packed;
 mod paths;
+mod reorder;
 mod resolve_rows;
 mod support;
 mod watertight;
