@@ -158,12 +158,117 @@ fn machine_description() -> String {
     format!("{cpu} ({cores} cores available{load})")
 }
 
+/// The methods `--time-only` times, in the chart's variant names.
+const TIMED_METHODS: [&str; 4] = ["flat", "gouraud", "phong", "adaptive"];
+
+/// `--time-only`: the chart's timing of `methods` (comma-separated, of
+/// [`TIMED_METHODS`]) on the cases of `plan` named in `names`
+/// (comma-separated; `all`: every case), one thread, printed as a table
+/// (min / median ms, adaptive's shares of the decided triangles and the
+/// stage times of one more adaptive frame).
+fn time_only_run(plan: &Plan, root: &Path, names: &str, methods: &str) -> Result<(), String> {
+    let wanted: Vec<&str> = names.split(',').map(str::trim).collect();
+    let cases: Vec<_> = plan
+        .cases(root)?
+        .into_iter()
+        .filter(|c| wanted.contains(&"all") || wanted.contains(&c.name.as_str()))
+        .collect();
+    if cases.is_empty() {
+        return Err(format!("no case named in `{names}`"));
+    }
+    let methods: Vec<&str> = methods.split(',').map(str::trim).collect();
+    let variants: Vec<sweep::Variant> = TIMED_METHODS
+        .iter()
+        .filter(|name| methods.contains(name))
+        .filter_map(|name| VARIANTS.iter().find(|v| v.name == *name).copied())
+        .collect();
+    if variants.is_empty() {
+        return Err(format!(
+            "no method of {TIMED_METHODS:?} in `{}`",
+            methods.join(",")
+        ));
+    }
+    let timing = sweep::Timing {
+        threads: vec![1],
+        ..plan
+            .timing
+            .clone()
+            .unwrap_or_else(|| Plan::full().timing.expect("the full plan is timed"))
+    };
+    eprintln!("{}", machine_description());
+    println!(
+        "{:<14} {:>7}  {:>13} {:>13} {:>13} {:>13}  {:>14}  adaptive stages ms (vertex/shade/raster)",
+        "case", "tris", "flat", "gouraud", "phong", "adaptive", "F/G/P %"
+    );
+    for case in &cases {
+        let scene = case.scene();
+        let times = sweep::time_case(&scene, &variants, &timing)?;
+        let options = lucerna_shading::RenderOptions {
+            width: timing.size,
+            height: timing.size,
+            ..lucerna_shading::RenderOptions::default()
+        };
+        let frame = lucerna_shading::render(
+            &scene,
+            &lucerna_shading::RenderOptions {
+                method: lucerna_shading::Method::Adaptive,
+                ..options
+            },
+        );
+        let shares = Row::shares_of(&frame)
+            .map(|s| {
+                format!(
+                    "{:.0}/{:.0}/{:.0}",
+                    100.0 * s[0],
+                    100.0 * s[1],
+                    100.0 * s[2]
+                )
+            })
+            .unwrap_or_default();
+        let cells: Vec<String> = TIMED_METHODS
+            .iter()
+            .map(|name| {
+                variants
+                    .iter()
+                    .position(|v| v.name == *name)
+                    .and_then(|k| times[k].first())
+                    .map_or_else(
+                        || "-".to_owned(),
+                        |t| format!("{:.2} ({:.2})", t.min, t.median),
+                    )
+            })
+            .collect();
+        let t = frame.timings;
+        println!(
+            "{:<14} {:>7}  {:>13} {:>13} {:>13} {:>13}  {:>14}  {:.2}/{:.2}/{:.2}",
+            case.name,
+            case.mesh.triangle_count(),
+            cells[0],
+            cells[1],
+            cells[2],
+            cells[3],
+            shares,
+            t.vertex_ms,
+            t.shade_ms,
+            t.raster_ms
+        );
+    }
+    Ok(())
+}
+
 fn write(path: &Path, contents: &str) -> Result<(), String> {
     std::fs::write(path, contents).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-const USAGE: &str = "usage: cargo xtask chart [--quick] [--no-timing] [--out DIR] [--baseline | --check]
+const USAGE: &str = "usage: cargo xtask chart [--quick] [--no-timing] [--out DIR] [--baseline | --check | --time-only [CASES]]
   --quick      N in {4, 8, 16, 32, 64}, icosphere levels 1-4 (CI-sized)
+  --time-only [CASES]
+               time flat, Gouraud, Phong and adaptive on the named cases (comma-separated,
+               e.g. lat-long-64,torus-48x24,teapot; absent or `all`: every case) at the
+               chart's timing (512², the fastest and the median of 15 interleaved frames,
+               1 thread), print the table and stop: no truth, no files
+  --methods M  with --time-only: only these of flat,gouraud,phong,adaptive (comma-separated)
+  --frames N   with --time-only: N timed frames per point instead of 15
   --no-timing  skip the timing renders (times left empty)
   --out DIR    write into DIR instead of docs/
   --baseline   rewrite docs/chart-baseline.csv (the ratchet of cargo test -p xtask) and stop
@@ -175,6 +280,9 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
     let mut out = workspace_root().join("docs");
     let mut baseline = false;
     let mut check = false;
+    let mut time_only: Option<String> = None;
+    let mut methods = TIMED_METHODS.join(",");
+    let mut frames = None;
     let mut how = String::from("cargo xtask chart");
     let mut it = args.iter();
     while let Some(arg) = it.next() {
@@ -193,12 +301,36 @@ pub(crate) fn run(args: &[String]) -> Result<(), String> {
             "--out" => out = PathBuf::from(it.next().ok_or("--out needs a directory")?),
             "--baseline" => baseline = true,
             "--check" => check = true,
+            "--methods" => methods = it.next().ok_or("--methods needs a list")?.clone(),
+            "--frames" => {
+                let n = it.next().ok_or("--frames needs a number")?;
+                frames = Some(
+                    n.parse::<usize>()
+                        .map_err(|e| format!("--frames {n}: {e}"))?,
+                );
+            }
+            "--time-only" => {
+                let cases = match it.as_slice().first() {
+                    Some(next) if !next.starts_with("--") => {
+                        it.next();
+                        next.clone()
+                    }
+                    _ => "all".to_owned(),
+                };
+                time_only = Some(cases);
+            }
             "-h" | "--help" => {
                 println!("{USAGE}");
                 return Ok(());
             }
             other => return Err(format!("unknown option `{other}`\n{USAGE}")),
         }
+    }
+    if let Some(cases) = time_only {
+        if let (Some(frames), Some(timing)) = (frames, plan.timing.as_mut()) {
+            timing.frames = frames;
+        }
+        return time_only_run(&plan, &workspace_root(), &cases, &methods);
     }
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let root = workspace_root();

@@ -6,18 +6,22 @@
 //!    contribution cannot reach [`SKIP_SHARE`] of the tolerance anywhere in
 //!    the scene's bounds is dropped (its ambient term is kept); everything
 //!    below shades with the lights that remain.
-//! 2. One deferred pass: the first visible pixel of a triangle decides it
-//!    ([`ShadeContext::decide`]; the decision is one byte per triangle, its
-//!    vertices are lit once each into per-vertex cells by the first decision
-//!    that needs them), so back-facing, off-screen and hidden triangles cost
-//!    nothing; every pixel then takes its triangle's flat colour (the mean
+//! 2. Every vertex lit once, four per `shade_x4` call
+//!    ([`ShadeContext::lit_vertices`]: a pass over all vertices costs less
+//!    than lighting the visible ones one at a time on first use).
+//! 3. One deferred pass: the first visible pixel of a triangle decides it
+//!    ([`ShadeContext::decide`]; the decision is one byte per triangle), so
+//!    back-facing, off-screen and hidden triangles are never decided; every
+//!    pixel then takes its triangle's flat colour (the mean
 //!    of its vertex colours), its interpolated vertex colours or per-pixel
 //!    lighting. A decision is a pure function of the triangle, so the frame
 //!    is bit-identical for any thread count.
 //!
 //! A decision first tries the vertex rule ([`gouraud_error_bound`]: a
 //! Taylor bound on |Phong − Gouraud| from the vertex data alone, no lighting
-//! between the vertices), which settles the small, smooth triangles of a
+//! between the vertices; first with each segment's worst case, then, where
+//! that is too loose, with the enclosing radii of the vertices and normals,
+//! about five times tighter), which settles the small, smooth triangles of a
 //! fine mesh cheaply; where it does not apply or is too loose, the seven
 //! samples decide (vertices, edge midpoints, centroid, and the specular
 //! lobe against the normals' spread). The rule covers every kind of light:
@@ -40,8 +44,8 @@
 //! [`Method::Adaptive`]: crate::Method::Adaptive
 //! [`RenderOptions::tolerance_codes`]: crate::RenderOptions::tolerance_codes
 
+use std::sync::LazyLock;
 use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::{LazyLock, OnceLock};
 use std::time::Instant;
 
 use glam::{Vec3, Vec4};
@@ -111,6 +115,94 @@ fn tuning() -> Tuning {
 /// The share of the tolerance that dropped lights may take (out of the
 /// samples' [`SAMPLED_SHARE`], so the bound holds with and without them).
 pub(crate) const SKIP_SHARE: f32 = 0.125;
+
+/// Triangles whose projection covers fewer target pixels than this are
+/// lit per pixel without a decision: a decision (about 900 instructions
+/// by the vertex rule, more by the samples) costs more than Phong's
+/// lighting of their few pixels (about 100 instructions a pixel in eight
+/// lanes), and Phong is within any tolerance of itself. Set by measurement
+/// (the chart's lat-long spheres and the teapot at 512², instruction
+/// counts; see the crate README).
+const SMALL_TRIANGLE_PIXELS: f32 = 16.0;
+
+/// The whole-frame short cut: when the mesh has so many triangles for the
+/// target that they average fewer than [`SMALL_TRIANGLE_PIXELS`] / 2 target
+/// pixels each (half of them facing away), nearly every triangle would be
+/// lit per pixel without a decision anyway, so the frame is drawn by
+/// Phong's own resolve ([`AllPhong`]: no vertex pass, no decisions, no
+/// per-row decision reads). Phong is within any tolerance of itself.
+#[inline]
+fn all_small(triangles: usize, target_pixels: usize) -> bool {
+    triangles as f32 * SMALL_TRIANGLE_PIXELS >= 2.0 * target_pixels as f32
+}
+
+/// Phong's resolve for [`all_small`] frames, marking each front-facing
+/// triangle it sees as decided Phong (so `Frame::adaptive_counts` still
+/// counts the triangles with a visible sample).
+struct AllPhong<'a, 'g, 'x, S> {
+    phong: PhongResolve<'a, 'g, 'x, S>,
+    decisions: &'a [AtomicU8],
+}
+
+impl<S: PixelSink> AllPhong<'_, '_, '_, S> {
+    /// Marks `triangle` decided Phong unless `back` (a back face of a
+    /// two-sided draw, which adaptive never decides).
+    #[inline(always)]
+    fn mark(&self, triangle: u32, back: bool) {
+        let cell = &self.decisions[triangle as usize];
+        if !back && cell.load(Ordering::Relaxed) == UNDECIDED {
+            cell.store(Decision::Phong.code(), Ordering::Relaxed);
+        }
+    }
+}
+
+impl<S: PixelSink> Resolve<S::Pixel> for AllPhong<'_, '_, '_, S> {
+    #[inline(always)]
+    fn resolve(&self, x: u32, y: u32, visible: &Visible) -> S::Pixel {
+        let two_sided = self.phong.context.two_sided;
+        self.mark(visible.triangle, two_sided && !visible.front_facing);
+        self.phong.resolve(x, y, visible)
+    }
+
+    #[inline(always)]
+    fn resolve_x4(&self, x: u32, y: u32, visible: &[Option<Visible>; 4], out: &mut [S::Pixel]) {
+        let two_sided = self.phong.context.two_sided;
+        for v in visible.iter().flatten() {
+            self.mark(v.triangle, two_sided && !v.front_facing);
+        }
+        self.phong.resolve_x4(x, y, visible, out);
+    }
+
+    #[inline(always)]
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
+        let two_sided = self.phong.context.two_sided;
+        let back = |k: usize| two_sided && row.front_facing & (1 << k) == 0;
+        if row.one_triangle {
+            if row.mask != 0 {
+                let k = row.mask.trailing_zeros() as usize;
+                self.mark(row.triangle[k], back(k));
+            }
+        } else {
+            for k in (0..ROW_LANES).filter(|&k| row.mask & (1 << k) != 0) {
+                self.mark(row.triangle[k], back(k));
+            }
+        }
+        self.phong.resolve_row(x, y, row, out);
+    }
+}
+
+/// The area in target pixels of a triangle with clip positions `clip`
+/// (`half_size`: half the target's size); infinite where a vertex is not in
+/// front of the eye (w ≤ 0: the projection is unbounded), so such
+/// triangles are always decided.
+#[inline(always)]
+fn projected_pixels(clip: [Vec4; 3], half_size: glam::Vec2) -> f32 {
+    if clip.iter().any(|c| c.w <= 0.0) {
+        return f32::INFINITY;
+    }
+    let [p, q, r] = clip.map(|c| glam::Vec2::new(c.x, c.y) / c.w * half_size);
+    0.5 * (q - p).perp_dot(r - p).abs()
+}
 
 /// Triangles per parallel work item when the decision cells are made.
 const TRIANGLE_CHUNK: usize = 4096;
@@ -327,15 +419,18 @@ impl Lobe {
 
 /// What every decision of one frame shares.
 struct FrameBudget<'v> {
-    /// The lit vertices (front side, reaching lights), each lit by the
-    /// first decision that needs it.
-    vertex_colors: &'v [OnceLock<Vec3>],
+    /// The lit vertices (front side, reaching lights, clamped): Gouraud's
+    /// vertex colours bit for bit, every vertex lit once, before the draw
+    /// ([`ShadeContext::lit_vertices`]).
+    vertex_colors: &'v [Vec3],
     /// Per material of the geometry.
     lobes: Vec<Lobe>,
     /// [`SAMPLED_SHARE`] of the tolerance, in codes.
     sampled_codes: f32,
     /// [`ReachingLights::skipped_linear`].
     skipped_linear: f32,
+    /// Half the target's width and height in pixels (NDC to pixels).
+    half_size: glam::Vec2,
 }
 
 impl ShadeContext<'_, '_> {
@@ -363,11 +458,13 @@ impl ShadeContext<'_, '_> {
             tolerance_codes: self.tolerance_codes,
             encoding: self.encoding,
         };
-        let vertex_colors: Vec<OnceLock<Vec3>> = (0..g.world_position.len())
-            .into_par_iter()
-            .with_min_len(TRIANGLE_CHUNK)
-            .map(|_| OnceLock::new())
-            .collect();
+        let pixels = target.width() as usize * target.height() as usize;
+        // The whole-frame short cut lights no vertex.
+        let vertex_colors = if all_small(g.triangles.len(), pixels) {
+            Vec::new()
+        } else {
+            context.lit_vertices()
+        };
         let tuning = tuning();
         let budget = FrameBudget {
             vertex_colors: &vertex_colors,
@@ -378,6 +475,7 @@ impl ShadeContext<'_, '_> {
                 .collect(),
             sampled_codes: tuning.sampled_share * self.tolerance_codes,
             skipped_linear: reaching.skipped_linear,
+            half_size: glam::Vec2::new(target.width() as f32, target.height() as f32) * 0.5,
         };
         // One byte per triangle (a zeroed allocation: `UNDECIDED` is 0).
         let decisions: Vec<AtomicU8> = (0..g.triangles.len())
@@ -385,13 +483,28 @@ impl ShadeContext<'_, '_> {
             .collect();
         timings.shade_ms += ms_since(start);
         let start = Instant::now();
-        let resolve = AdaptiveResolve {
+        let phong = PhongResolve {
             context: &context,
             sink,
-            decisions: &decisions,
-            budget: &budget,
         };
-        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
+        if all_small(
+            g.triangles.len(),
+            target.width() as usize * target.height() as usize,
+        ) {
+            let resolve = AllPhong {
+                phong,
+                decisions: &decisions,
+            };
+            rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
+        } else {
+            let resolve = AdaptiveResolve {
+                context: &context,
+                sink,
+                decisions: &decisions,
+                budget: &budget,
+            };
+            rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
+        }
         let mut counts = [0u64; 3];
         for decision in &decisions {
             if let Some(decided) = Decision::from_code(decision.load(Ordering::Relaxed)) {
@@ -400,6 +513,60 @@ impl ShadeContext<'_, '_> {
         }
         *adaptive_counts = Some(counts);
         timings.raster_ms += ms_since(start);
+    }
+
+    /// Every vertex lit once with its object's material (front side,
+    /// clamped): [`lit`](Self::lit) bit for bit, four vertices per
+    /// [`lit_x4`](Self::lit_x4) call where they share a material, in
+    /// parallel groups of four (so the values do not depend on the thread
+    /// count). A pass over all vertices, hidden ones included, costs less
+    /// than lighting the visible ones one at a time on first use (and the
+    /// resolve then reads plain colours).
+    pub(crate) fn lit_vertices(&self) -> Vec<Vec3> {
+        let g = self.geometry;
+        let count = g.world_position.len();
+        // A vertex's material is its triangles' (one object's); vertices
+        // of no triangle are never read.
+        let per_vertex: Option<Vec<u32>> = (g.materials.len() > 1).then(|| {
+            let mut index = vec![0u32; count];
+            for (t, triangle) in g.triangles.iter().enumerate() {
+                let m = material_index(&g.materials, g.material_of_triangle(t as u32)) as u32;
+                for &v in triangle {
+                    index[v as usize] = m;
+                }
+            }
+            index
+        });
+        let material_of = |v: usize| per_vertex.as_ref().map_or(0, |index| index[v] as usize);
+        let groups: Vec<[Vec3; 4]> = (0..count.div_ceil(4))
+            .into_par_iter()
+            .with_min_len(TRIANGLE_CHUNK / 4)
+            .map(|group| {
+                let first = group * 4;
+                // Lanes past the end repeat the last vertex (discarded).
+                let lane = |k: usize| (first + k).min(count - 1);
+                let lanes = [lane(0), lane(1), lane(2), lane(3)];
+                let material = material_of(lanes[0]);
+                if lanes.iter().all(|&v| material_of(v) == material) {
+                    self.lit_x4(
+                        &g.materials[material],
+                        lanes.map(|v| g.world_position[v]),
+                        lanes.map(|v| g.world_normal[v]),
+                    )
+                } else {
+                    lanes.map(|v| {
+                        self.lit(
+                            &g.materials[material_of(v)],
+                            g.world_position[v],
+                            g.world_normal[v],
+                        )
+                    })
+                }
+            })
+            .collect();
+        let mut colors = groups.into_flattened();
+        colors.truncate(count);
+        colors
     }
 
     /// This frame's [`ReachingLights`] (the bounds of every vertex).
@@ -458,6 +625,12 @@ impl ShadeContext<'_, '_> {
         ];
         let g = self.geometry;
         let [a, b, c] = g.triangles[triangle as usize].map(|i| i as usize);
+        if projected_pixels([g.clip[a], g.clip[b], g.clip[c]], budget.half_size)
+            < SMALL_TRIANGLE_PIXELS
+        {
+            // Lighting its few pixels costs less than deciding.
+            return Decision::Phong;
+        }
         let material = g.material_of_triangle(triangle);
         let position = [
             g.world_position[a],
@@ -467,10 +640,11 @@ impl ShadeContext<'_, '_> {
         let normal = [g.world_normal[a], g.world_normal[b], g.world_normal[c]];
         // Gouraud's vertex colours, bit for bit: a triangle's material is
         // its vertices' object's material.
-        let vertex = [a, b, c].map(|i| {
-            *budget.vertex_colors[i]
-                .get_or_init(|| self.lit(material, g.world_position[i], g.world_normal[i]))
-        });
+        let vertex = [
+            budget.vertex_colors[a],
+            budget.vertex_colors[b],
+            budget.vertex_colors[c],
+        ];
         let lobe = budget.lobes[material_index(g.materials.as_slice(), material)];
         if let Some(decision) =
             self.decide_from_vertices(material, &lobe, position, normal, vertex, budget)
@@ -518,6 +692,14 @@ impl ShadeContext<'_, '_> {
     /// when [`gouraud_error_bound`] proves the choice within the budget
     /// (no lighting between the vertices), `None` where the bound does not
     /// apply or is too loose and the seven samples must decide.
+    ///
+    /// The bound is tried in two steps: first with the cheaper worst-segment
+    /// extent ([`Extent::Segment`], no enclosing radii to compute), which
+    /// settles most triangles of a fine mesh; only where that one is too
+    /// loose with the enclosing radii ([`Extent::Enclosing`], about five
+    /// times tighter), which settles many triangles of a medium mesh that
+    /// would otherwise need the samples. Both are sound, so either decision
+    /// is.
     #[inline]
     fn decide_from_vertices(
         &self,
@@ -535,15 +717,39 @@ impl ShadeContext<'_, '_> {
         if high.max_element() >= 1.0 {
             return None;
         }
-        let error = gouraud_error_bound(
+        let (lights, specular, eye) = (self.lights, self.specular, self.eye);
+        let looser = error_bound(
             material,
             lobe,
-            self.lights,
-            self.specular,
-            self.eye,
+            lights,
+            specular,
+            eye,
             position,
             normal,
-        )? + Vec3::splat(budget.skipped_linear);
+            ShapeTerms::Counted,
+            Extent::Segment,
+        )?;
+        // `None` from the looser bound: it does not apply, nor does the other.
+        self.choose_from_bound(looser, low, high, budget)
+            .or_else(|| {
+                let tight =
+                    gouraud_error_bound(material, lobe, lights, specular, eye, position, normal)?;
+                self.choose_from_bound(tight, low, high, budget)
+            })
+    }
+
+    /// Flat, Gouraud or neither for a triangle whose vertex colours lie
+    /// between `low` and `high` and whose |Phong − Gouraud| is at most
+    /// `bound` (linear, per channel).
+    #[inline(always)]
+    fn choose_from_bound(
+        &self,
+        bound: Vec3,
+        low: Vec3,
+        high: Vec3,
+        budget: &FrameBudget<'_>,
+    ) -> Option<Decision> {
+        let error = bound + Vec3::splat(budget.skipped_linear);
         // Phong's level on the triangle is at least Gouraud's less the error.
         let slope = code_slope3(self.encoding, (low - error).max(Vec3::ZERO));
         if ((high - low + error) * slope).max_element() <= budget.sampled_codes {
@@ -853,6 +1059,7 @@ fn cone_falloff(
 /// or `α` for `α ≥ 2`). The specular term is also bounded by its largest
 /// value on the triangle (Phong's and Gouraud's are both between 0 and
 /// it), whichever is smaller.
+#[inline(always)]
 pub(crate) fn gouraud_error_bound(
     material: &Material,
     lobe: &Lobe,
@@ -871,11 +1078,61 @@ pub(crate) fn gouraud_error_bound(
         position,
         normal,
         ShapeTerms::Counted,
+        Extent::Enclosing,
     )
 }
 
-/// [`gouraud_error_bound`], or with `shape_terms` its broken variant.
+/// How big [`gouraud_error_bound`] takes a triangle to be in its Taylor
+/// terms (the tests' broken variant takes it too small).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Extent {
+    /// The radii of the smallest circles enclosing the vertices and the
+    /// vertex normals ([`enclosing_radius`]): the bound as documented.
+    Enclosing,
+    /// The inscribed circles' radii instead: a deliberately broken bound
+    /// (too small by a factor of two and more), for the negative test.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Inscribed,
+    /// The worst case of one segment (`2·radius`, `2s`): the bound of
+    /// session 4, sound and up to four times looser (the tests compare).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Segment,
+}
+
+/// The radius of the smallest circle enclosing three points: half the
+/// longest side when the triangle is right or obtuse, else its
+/// circumradius `|a|·|b|·|c| / (2·|a × b|)`. It is also the largest
+/// weighted spread `max Σ wᵢ·|pᵢ − Σ wⱼ·pⱼ|²` (the square root of it) over
+/// barycentric weights `w`: `Σ wᵢ·|pᵢ − q|² = R² − |q − o|²` for the
+/// circumcentre `o`, largest at `q = o` when `o` is inside, else on the
+/// longest side (`w_a·w_b·|a − b|² ≤ |a − b|²/4`).
+fn enclosing_radius(p: [Vec3; 3]) -> f32 {
+    let sides = [p[1] - p[0], p[2] - p[1], p[0] - p[2]];
+    let squared = sides.map(Vec3::length_squared);
+    let longest = squared[0].max(squared[1]).max(squared[2]);
+    let sum = squared[0] + squared[1] + squared[2];
+    if 2.0 * longest >= sum {
+        // Right or obtuse: the longest side is a diameter of the circle.
+        return 0.5 * longest.sqrt();
+    }
+    let cross = sides[0].cross(sides[2]).length_squared();
+    (squared[0] * squared[1] * squared[2] / (4.0 * cross)).sqrt()
+}
+
+/// The radius of the circle inscribed in three points' triangle (the
+/// broken variant's too small extent).
+#[cfg_attr(not(test), allow(dead_code))]
+fn inscribed_radius(p: [Vec3; 3]) -> f32 {
+    let sides = [p[1] - p[0], p[2] - p[1], p[0] - p[2]];
+    let perimeter: f32 = sides.iter().map(|s| s.length()).sum();
+    sides[0].cross(sides[2]).length() / perimeter.max(f32::MIN_POSITIVE)
+}
+
+/// [`gouraud_error_bound`], or with `shape_terms` or `extent` a broken or
+/// a looser variant. Inlined, so that each call site's constant variant
+/// folds away.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn error_bound(
     material: &Material,
     lobe: &Lobe,
@@ -885,6 +1142,7 @@ fn error_bound(
     position: [Vec3; 3],
     normal: [Vec3; 3],
     shape_terms: ShapeTerms,
+    extent: Extent,
 ) -> Option<Vec3> {
     for n in normal {
         if (n.length_squared() - 1.0).abs() > 1e-3 {
@@ -908,20 +1166,38 @@ fn error_bound(
         .fold(0.0f32, f32::max);
     // Every segment inside the triangle is at most twice the radius long.
     let segment = 2.0 * radius;
+    // The Taylor terms weight the segments from a point to the vertices by
+    // the point's barycentrics (`½·Σ wᵢ·|Tᵢ''|`, each a quadratic form with
+    // non-negative coefficients in the segment's length `ℓᵢ` and in how far
+    // the normal turns along it, `θᵢ ≤ |nᵢ − Σ wⱼ·nⱼ| / cos s`: the
+    // unnormalised normal moves by `nᵢ − Σ wⱼ·nⱼ` and is at least `cos s`
+    // long), so by Cauchy–Schwarz their root-mean-square values bound them:
+    // the enclosing radii of the vertices and of the normals
+    // ([`enclosing_radius`]), never more than the worst case of one segment
+    // (`2·radius` and `2s`).
+    let (length, turn) = match extent {
+        Extent::Enclosing => (
+            enclosing_radius(position).min(segment),
+            (enclosing_radius(normal) / cos_spread).min(2.0 * spread),
+        ),
+        Extent::Inscribed => (inscribed_radius(position), inscribed_radius(normal)),
+        Extent::Segment => (segment, 2.0 * spread),
+    };
     let eye_distance = eye.distance(centroid) - radius;
     let has_specular = lobe.has_specular;
     let (to_eye, eye_subtense) = if has_specular {
         if eye_distance <= 0.0 || segment > BOUNDED_SUBTENSE * eye_distance {
             return None;
         }
-        ((eye - centroid).normalize_or_zero(), segment / eye_distance)
+        ((eye - centroid).normalize_or_zero(), length / eye_distance)
     } else {
         (Vec3::ZERO, 0.0)
     };
     let mut error = Vec3::ZERO;
     for light in lights {
-        let (to_light, light_subtense, falloff) = match *light.kind() {
-            LightKind::Directional { direction } => (-direction, 0.0, Falloff::constant(1.0)),
+        // `light_subtense` for the Taylor terms, `light_reach` the worst case.
+        let (to_light, light_subtense, falloff, light_reach) = match *light.kind() {
+            LightKind::Directional { direction } => (-direction, 0.0, Falloff::constant(1.0), 0.0),
             LightKind::Point {
                 position: at,
                 attenuation,
@@ -936,14 +1212,16 @@ fn error_bound(
                 if nearest <= 0.0 || segment > BOUNDED_SUBTENSE * nearest {
                     return None;
                 }
-                let psi = segment / nearest;
+                // The Taylor terms' subtense (the worst case, `2·radius /
+                // nearest`, is below `BOUNDED_SUBTENSE`).
+                let psi = length / nearest;
                 let to_light = (at - centroid) / distance;
                 let farthest = distance + radius;
                 let mut falloff = match attenuation_falloff(
                     &attenuation,
                     nearest,
                     farthest,
-                    segment,
+                    length,
                     psi,
                     shape_terms,
                 ) {
@@ -972,7 +1250,7 @@ fn error_bound(
                         FalloffOn::Unbounded => return None,
                     }
                 }
-                (to_light, psi, falloff)
+                (to_light, psi, falloff, segment / nearest)
             }
         };
         let Falloff {
@@ -983,7 +1261,7 @@ fn error_bound(
         // Diffuse: the angle between normal and light moves at most this far
         // from the centroid's anywhere on the triangle.
         let cos_centroid = mean_normal.dot(to_light);
-        let reach = spread + 0.5 * light_subtense;
+        let reach = spread + 0.5 * light_reach;
         if cos_centroid < -reach {
             // Facing away everywhere: neither term lights any point.
             continue;
@@ -992,48 +1270,66 @@ fn error_bound(
             // The terminator may cross the triangle (the clamp's kink).
             return None;
         }
-        let theta = 2.0 * spread + light_subtense;
+        let theta = turn + light_subtense;
         let curvature = a2 + 2.0 * a1 * theta + theta * theta;
         error += material.kd() * light.diffuse() * (0.5 * TAYLOR_SLACK * att_max * curvature);
         if !has_specular || !light.has_specular() {
             continue;
         }
-        // Specular: the lobe's angle at the centroid and how far it moves.
-        let (cos_lobe, reach) = match specular {
+        // Specular: the lobe's angle at the centroid, how far it moves on
+        // the triangle (`reach`, the worst case) and along the Taylor
+        // terms' segments (`turns`: twice the mean normal's `turn / 2` and
+        // the subtenses).
+        let eye_reach = segment / (eye_distance.max(f32::MIN_POSITIVE));
+        let (cos_lobe, reach, turns) = match specular {
             Specular::Reflect => {
                 let reflected = mean_normal * (2.0 * cos_centroid) - to_light;
                 (
                     reflected.dot(to_eye),
-                    2.0 * spread + 0.5 * (light_subtense + eye_subtense),
+                    2.0 * spread + 0.5 * (light_reach + eye_reach),
+                    2.0 * (turn + 0.5 * (light_subtense + eye_subtense)),
                 )
             }
             Specular::Halfway => {
                 let sum = to_light + to_eye;
-                let length = sum.length();
-                if length < 0.5 {
+                let sum_length = sum.length();
+                if sum_length < 0.5 {
                     return None;
                 }
                 (
-                    mean_normal.dot(sum / length),
-                    spread + (light_subtense + eye_subtense) / length,
+                    mean_normal.dot(sum / sum_length),
+                    spread + (light_reach + eye_reach) / sum_length,
+                    2.0 * (0.5 * turn + (light_subtense + eye_subtense) / sum_length),
                 )
             }
         };
         let cos_lobe = cos_lobe.clamp(-1.0, 1.0);
-        let (sin_reach, cos_reach) = reach.min(std::f32::consts::PI).sin_cos();
-        // The largest lobe cosine on the triangle: cos(max(θ − reach, 0)).
-        let cos_nearest = if cos_lobe >= cos_reach {
+        // At least the largest lobe cosine on the triangle, cos(max(θ − r, 0))
+        // for the reach r, without a libm call: cos r lies between
+        // 1 − r²/2 and 1 − r²/2 + r⁴/24 and sin r is at most r (r ≥ 0), so
+        // cos θ·cos r + sin θ·sin r is at most the same with the bound of
+        // cos r that the sign of cos θ calls for and r for sin r; cos θ at
+        // or above 1 − r²/2 may mean θ ≤ r, where the cosine is 1.
+        let reach = reach.min(std::f32::consts::PI);
+        let reach_squared = reach * reach;
+        let cos_reach_low = 1.0 - 0.5 * reach_squared;
+        let cos_nearest = if cos_lobe >= cos_reach_low {
             1.0
         } else {
             let sin_lobe = (1.0 - cos_lobe * cos_lobe).max(0.0).sqrt();
-            cos_lobe * cos_reach + sin_lobe * sin_reach
+            let cos_reach = if cos_lobe >= 0.0 {
+                cos_reach_low + reach_squared * reach_squared / 24.0
+            } else {
+                cos_reach_low
+            };
+            cos_lobe * cos_reach + sin_lobe * reach
         };
         if cos_nearest <= 0.0 {
             continue;
         }
         let peak = cos_nearest.min(1.0).powf(lobe.alpha);
         let bound = if lobe.alpha >= 2.0 {
-            let theta = 2.0 * reach;
+            let theta = turns;
             let curvature = a2 + 2.0 * a1 * lobe.alpha.sqrt() * theta + lobe.alpha * theta * theta;
             (0.5 * TAYLOR_SLACK * curvature).min(peak)
         } else {
@@ -1107,20 +1403,12 @@ impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
             })
     }
 
-    /// The triangle's vertex colours (lit by its decision already).
+    /// The triangle's vertex colours.
     #[inline(always)]
     fn vertex_colors(&self, triangle: u32) -> [Vec3; 3] {
-        let g = self.context.geometry;
-        g.triangles[triangle as usize].map(|i| {
-            let i = i as usize;
-            *self.budget.vertex_colors[i].get_or_init(|| {
-                self.context.lit(
-                    g.material_of_triangle(triangle),
-                    g.world_position[i],
-                    g.world_normal[i],
-                )
-            })
-        })
+        let [a, b, c] = self.context.geometry.triangles[triangle as usize];
+        let colors = self.budget.vertex_colors;
+        [colors[a as usize], colors[b as usize], colors[c as usize]]
     }
 }
 
@@ -1547,6 +1835,22 @@ mod tests {
             case.position,
             case.normal,
             shape_terms,
+            Extent::Enclosing,
+        )
+    }
+
+    /// The bound of `case` with the Taylor terms' triangle size `extent`.
+    fn bound_with_extent(case: &Case, extent: Extent) -> Option<Vec3> {
+        error_bound(
+            &case.material,
+            &Lobe::new(&case.material, case.specular, LOBE_FRACTION),
+            &[case.light],
+            case.specular,
+            case.eye,
+            case.position,
+            case.normal,
+            ShapeTerms::Counted,
+            extent,
         )
     }
 
@@ -1584,6 +1888,8 @@ mod tests {
     fn check_bound(strategy: impl Strategy<Value = Case>) -> (HashMap<String, u32>, u32) {
         let applied = RefCell::new(HashMap::<String, u32>::new());
         let lit = std::cell::Cell::new(0u32);
+        // How close the measured error comes to its bound (lit cases).
+        let tightest = std::cell::Cell::new(0.0f32);
         runner(CASES)
             .run(&strategy, |case| {
                 if let Some(bound) = bound(&case) {
@@ -1594,6 +1900,8 @@ mod tests {
                     let measured = measured_error(&case);
                     if measured.max_element() > 1e-4 {
                         lit.set(lit.get() + 1);
+                        let ratio = (measured / bound.max(Vec3::splat(1e-12))).max_element();
+                        tightest.set(tightest.get().max(ratio));
                     }
                     prop_assert!(
                         holds(measured, bound),
@@ -1603,6 +1911,7 @@ mod tests {
                 Ok(())
             })
             .unwrap();
+        println!("largest measured / bound share: {:.3}", tightest.get());
         (applied.into_inner(), lit.get())
     }
 
@@ -1625,6 +1934,89 @@ mod tests {
             }
             assert!(lit > CASES / 5, "{name}: {lit}");
         }
+    }
+
+    /// The enclosing radius is the largest barycentric spread of the points
+    /// (checked on a grid of weights), for acute, right, obtuse and
+    /// degenerate triangles; the inscribed radius is smaller.
+    #[test]
+    fn the_enclosing_radius_is_the_largest_weighted_spread() {
+        let spread = |p: [Vec3; 3]| {
+            const STEPS: u32 = 60;
+            let mut worst = 0.0f32;
+            for i in 0..=STEPS {
+                for j in 0..=STEPS - i {
+                    let w = [i, j, STEPS - i - j].map(|k| k as f32 / STEPS as f32);
+                    let q = p[0] * w[0] + p[1] * w[1] + p[2] * w[2];
+                    let s: f32 = (0..3).map(|k| w[k] * (p[k] - q).length_squared()).sum();
+                    worst = worst.max(s);
+                }
+            }
+            worst.sqrt()
+        };
+        let equilateral = [
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(-0.5, 0.75f32.sqrt(), 0.0),
+            Vec3::new(-0.5, -(0.75f32.sqrt()), 0.0),
+        ];
+        let right = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let obtuse = [
+            Vec3::ZERO,
+            Vec3::new(4.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.5, 0.3),
+        ];
+        let degenerate = [Vec3::ZERO, Vec3::X, Vec3::new(3.0, 0.0, 0.0)];
+        for (name, p, expected) in [
+            ("equilateral", equilateral, 1.0),
+            ("right", right, 0.5f32.sqrt()),
+            ("obtuse", obtuse, 2.0),
+            ("degenerate", degenerate, 1.5),
+        ] {
+            let r = enclosing_radius(p);
+            assert!((r - expected).abs() < 1e-5, "{name}: {r} != {expected}");
+            let measured = spread(p);
+            assert!(measured <= r * (1.0 + 1e-5), "{name}: {measured} > {r}");
+            assert!(measured >= r * 0.99, "{name}: {measured} well below {r}");
+            assert!(inscribed_radius(p) < 0.51 * r, "{name}");
+        }
+    }
+
+    /// The bound with the triangle's size taken as its inscribed circle
+    /// (too small) is exceeded: the extent of the Taylor terms matters, so
+    /// the check above can fail on it. The sound bound is never looser than
+    /// session 4's worst-segment one, and on these cases much tighter.
+    #[test]
+    fn the_bound_with_too_small_an_extent_is_exceeded() {
+        let exceeded = std::cell::Cell::new(0u32);
+        let ratios = RefCell::new(Vec::new());
+        let result = runner(CASES).run(&cases(), |case| {
+            if let Some(sound) = bound(&case) {
+                let old = bound_with_extent(&case, Extent::Segment).unwrap();
+                prop_assert!(sound.cmple(old).all(), "{sound} > {old}");
+                if old.max_element() > 1e-6 {
+                    ratios
+                        .borrow_mut()
+                        .push(sound.max_element() / old.max_element());
+                }
+                if let Some(broken) = bound_with_extent(&case, Extent::Inscribed)
+                    && !holds(measured_error(&case), broken)
+                {
+                    exceeded.set(exceeded.get() + 1);
+                }
+            }
+            Ok(())
+        });
+        assert!(result.is_ok(), "{result:?}");
+        let mut ratios = ratios.into_inner();
+        ratios.sort_by(f32::total_cmp);
+        let median = ratios[ratios.len() / 2];
+        println!(
+            "too small an extent: exceeded {} times; sound / session-4 bound: median {median:.3} of {}",
+            exceeded.get(),
+            ratios.len()
+        );
+        assert!(exceeded.get() >= 20, "{}", exceeded.get());
+        assert!(median < 0.5, "{median}");
     }
 
     /// The negative control: the bound of the same triangle without its
@@ -1808,15 +2200,68 @@ mod tests {
             .unwrap_or(0)
     }
 
+    /// A frame of tiny triangles (the whole-frame short cut, [`all_small`])
+    /// is Phong's, byte for byte, and counts its visible triangles as
+    /// Phong; the same mesh at a size where triangles are larger is not
+    /// Phong's (so the comparison can fail), and triangles below
+    /// [`SMALL_TRIANGLE_PIXELS`] are Phong there too.
+    #[test]
+    fn tiny_triangles_are_lit_per_pixel() {
+        let mut scene = spot_and_range_scene();
+        scene.lights.truncate(1);
+        let render = |method, size: u32| {
+            crate::render(
+                &scene,
+                &crate::RenderOptions {
+                    width: size,
+                    height: size,
+                    method,
+                    ..crate::RenderOptions::default()
+                },
+            )
+        };
+        let triangles = scene.triangle_count();
+        let small = 64;
+        assert!(all_small(triangles, (small * small) as usize));
+        let adaptive = render(crate::Method::Adaptive, small);
+        assert_eq!(adaptive.pixels, render(crate::Method::Phong, small).pixels);
+        let [flat, gouraud, phong] = adaptive.adaptive_counts.unwrap();
+        assert_eq!((flat, gouraud), (0, 0));
+        assert!(phong > 100, "{phong}");
+        let large = 1024;
+        assert!(!all_small(triangles, (large * large) as usize));
+        let adaptive = render(crate::Method::Adaptive, large);
+        let counts = adaptive.adaptive_counts.unwrap();
+        println!("at {large}²: {counts:?}");
+        assert!(counts[0] + counts[1] > 1000, "{counts:?}");
+        assert!(max_difference(&adaptive, &render(crate::Method::Phong, large)) > 0);
+    }
+
+    #[test]
+    fn projected_pixels_are_the_screen_area() {
+        let half = glam::Vec2::new(50.0, 25.0);
+        // NDC (0,0), (1,0), (0,1) at w = 2: (0,0), (0.5,0), (0,0.5) → 25 × 12.5 / 2.
+        let clip = [
+            Vec4::new(0.0, 0.0, 0.0, 2.0),
+            Vec4::new(1.0, 0.0, 0.0, 2.0),
+            Vec4::new(0.0, 1.0, 0.0, 2.0),
+        ];
+        assert!((projected_pixels(clip, half) - 156.25).abs() < 1e-3);
+        let behind = [clip[0], clip[1], Vec4::new(0.0, 1.0, 0.0, -1.0)];
+        assert_eq!(projected_pixels(behind, half), f32::INFINITY);
+    }
+
     #[test]
     fn spot_edges_and_range_ends_stay_within_one_code_of_phong() {
         let scene = spot_and_range_scene();
+        // Large enough that the triangles are decided (not all lit per
+        // pixel as tiny ones: `all_small`, `SMALL_TRIANGLE_PIXELS`).
         let render = |method, tolerance_codes| {
             crate::render(
                 &scene,
                 &crate::RenderOptions {
-                    width: 320,
-                    height: 240,
+                    width: 1600,
+                    height: 1200,
                     method,
                     encoding: Encoding::Srgb,
                     tolerance_codes,
@@ -1827,6 +2272,7 @@ mod tests {
         let phong = render(crate::Method::Phong, 1.0);
         let adaptive = render(crate::Method::Adaptive, 1.0);
         let counts = adaptive.adaptive_counts.unwrap();
+        assert!(counts[0] + counts[1] > counts[2], "{counts:?}");
         let worst = max_difference(&adaptive, &phong);
         println!("adaptive at 1 code: {worst} codes off Phong, shares {counts:?}");
         assert!(worst <= 1, "{worst} codes off Phong ({counts:?})");
@@ -1853,6 +2299,7 @@ mod tests {
                         position,
                         normal,
                         terms,
+                        Extent::Enclosing,
                     )
                 };
                 bound(ShapeTerms::Counted).is_some_and(|b| Some(b) != bound(ShapeTerms::Ignored))

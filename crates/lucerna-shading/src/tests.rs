@@ -707,10 +707,26 @@ fn visible_triangles(vis: &Buffer2d<Option<Visible>>) -> u64 {
 
 /// Adaptive at `tolerance` against Phong: (max covered difference, counts).
 fn adaptive_against_phong(scene: &Scene, tolerance: f32) -> (u8, [u64; 3]) {
-    let adaptive = render(scene, &srgb_options(Method::Adaptive, tolerance));
-    let phong = render(scene, &srgb_options(Method::Phong, tolerance));
+    adaptive_against_phong_at(scene, tolerance, (320, 180))
+}
+
+/// [`adaptive_against_phong`] at `width × height`: large enough that the
+/// triangles under test cover more than adaptive's small-triangle size
+/// (smaller ones are lit per pixel without a decision).
+fn adaptive_against_phong_at(
+    scene: &Scene,
+    tolerance: f32,
+    (width, height): (u32, u32),
+) -> (u8, [u64; 3]) {
+    let at = |method| RenderOptions {
+        width,
+        height,
+        ..srgb_options(method, tolerance)
+    };
+    let adaptive = render(scene, &at(Method::Adaptive));
+    let phong = render(scene, &at(Method::Phong));
     assert_eq!(phong.adaptive_counts, None);
-    let vis = visibility(scene, 320, 180);
+    let vis = visibility(scene, width, height);
     let counts = adaptive
         .adaptive_counts
         .expect("adaptive reports its counts");
@@ -731,14 +747,17 @@ fn adaptive_stays_within_one_code_of_phong() {
         ("coarse sharp", adaptive_sphere(12, 6, 0.8, 200.0)),
     ];
     for (name, scene) in &scenes {
-        let (worst, counts) = adaptive_against_phong(scene, 1.0);
+        // 1280 × 720: the fine sphere's triangles are decided, not all
+        // small (at 320 × 180 the whole frame is lit per pixel).
+        let (worst, counts) = adaptive_against_phong_at(scene, 1.0, (1280, 720));
         assert!(worst <= 1, "{name}: {worst} codes off Phong, {counts:?}");
     }
 }
 
 #[test]
 fn adaptive_gives_fine_meshes_cheap_methods_and_sharp_highlights_phong() {
-    let (_, fine) = adaptive_against_phong(&adaptive_sphere(96, 48, 0.5, 30.0), 1.0);
+    let (_, fine) =
+        adaptive_against_phong_at(&adaptive_sphere(96, 48, 0.5, 30.0), 1.0, (1280, 720));
     let total: u64 = fine.iter().sum();
     assert!(
         (fine[0] + fine[1]) * 2 > total,
@@ -775,9 +794,11 @@ fn adaptive_is_deterministic_across_thread_counts() {
 #[test]
 fn forcing_every_triangle_flat_breaks_the_bound() {
     let scene = AnchorSphere::LowPoly.scene();
-    let (worst, counts) = adaptive_against_phong(&scene, 1e30);
+    // At 1280 × 720 the triangles are large enough to be decided (smaller
+    // ones would be lit per pixel without a decision).
+    let (worst, counts) = adaptive_against_phong_at(&scene, 1e30, (1280, 720));
     assert!(
-        counts[0] > 0 && counts[1] == 0 && counts[2] == 0,
+        counts[0] > 0 && counts[1] == 0 && counts[2] * 10 < counts[0],
         "{counts:?}"
     );
     assert!(

@@ -283,13 +283,18 @@ fn adaptive_stays_within_one_code_of_phong_across_the_sweep() {
     }
 }
 
-/// The negative control: a tolerance large enough to make every triangle
-/// flat puts pixels of the same scenes more than a code off Phong.
+/// The negative control: a tolerance large enough to make every decided
+/// triangle flat puts pixels of the same scenes more than a code off Phong
+/// (N = 32: most triangles are large enough to be decided; the small ones
+/// below adaptive's small-triangle size are lit per pixel).
 #[test]
 fn an_all_flat_adaptive_is_more_than_a_code_off_phong() {
     let (worst, [flat, gouraud, phong]) =
-        adaptive_off_phong(&super::sweep::Case::lat_long(96), 1e30);
-    assert!(gouraud == 0 && phong == 0 && flat > 0);
+        adaptive_off_phong(&super::sweep::Case::lat_long(32), 1e30);
+    assert!(
+        gouraud == 0 && phong * 4 < flat,
+        "{flat} flat, {gouraud} Gouraud, {phong} Phong"
+    );
     assert!(worst > 1, "{worst}");
 }
 
