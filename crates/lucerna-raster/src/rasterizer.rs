@@ -873,6 +873,7 @@ fn resolve_tile<P: Copy, R: Resolve<P>>(
                 y,
                 depths: depth.map(|d| &d[idx..idx + out.len()]),
                 reads_depth: resolve.reads_depth(),
+                reads_barycentrics: resolve.reads_barycentrics(),
             };
             resolve.resolve_row(x0, y, &run.visible_row(&mut table), out);
         }
@@ -1098,6 +1099,7 @@ struct Run<'a> {
     /// pixel's winner's depth (depth writes on).
     depths: Option<&'a [f32]>,
     reads_depth: bool,
+    reads_barycentrics: bool,
 }
 
 impl Run<'_> {
@@ -1107,31 +1109,43 @@ impl Run<'_> {
         let (mask, x0, y) = (self.mask, self.x0, self.y);
         let first_lane = mask.trailing_zeros() as usize;
         let first_id = self.ids.ids[first_lane];
-        let first = table.get(first_id);
+        // A primitive's triangle, facing and (when the stage reads them)
+        // barycentrics at the run's lanes.
+        let mut lookup = |id: u32| -> (u32, bool, Option<RowWeights>) {
+            if self.reads_barycentrics {
+                let p = table.get(id);
+                (p.triangle, p.front, Some(p.barycentric8(x0, y)))
+            } else {
+                let p = table.prim(id);
+                (p.triangle, front_facing(&p), None)
+            }
+        };
+        let (first_triangle, first_front, first_weights) = lookup(first_id);
         // The first primitive's evaluation fills every lane; each other
         // primitive of the run replaces the lanes it won.
-        let mut barycentric = first.barycentric8(x0, y);
-        let mut triangle = [first.triangle; ROW_LANES];
+        let mut barycentric = first_weights.unwrap_or([[Vec4::ZERO; 2]; 3]);
+        let mut triangle = [first_triangle; ROW_LANES];
         let (first_group, _) = self.ids.equal(first_id);
-        let mut front = if first.front { 0xff } else { 0 };
+        let mut front = if first_front { 0xff } else { 0 };
         let mut todo = mask & !first_group;
         let one_triangle = todo == 0;
         while todo != 0 {
             let id = self.ids.ids[todo.trailing_zeros() as usize];
             let (group, keep) = self.ids.equal(id);
-            let other = table.get(id);
-            let lanes = other.barycentric8(x0, y);
-            for (merged, own) in barycentric.iter_mut().zip(&lanes) {
-                for h in 0..2 {
-                    merged[h] = Vec4::select(keep[h], own[h], merged[h]);
+            let (other_triangle, other_front, other_weights) = lookup(id);
+            if let Some(lanes) = other_weights {
+                for (merged, own) in barycentric.iter_mut().zip(&lanes) {
+                    for h in 0..2 {
+                        merged[h] = Vec4::select(keep[h], own[h], merged[h]);
+                    }
                 }
             }
             for (k, t) in triangle.iter_mut().enumerate() {
                 if group & (1 << k) != 0 {
-                    *t = other.triangle;
+                    *t = other_triangle;
                 }
             }
-            if other.front {
+            if other_front {
                 front |= group;
             } else {
                 front &= !group;

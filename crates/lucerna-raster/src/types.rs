@@ -393,7 +393,8 @@ pub struct VisibleRow {
     pub triangle: [u32; ROW_LANES],
     /// [`Visible::barycentric`] per lane, four lanes per [`Vec4`]:
     /// `barycentric[i][k / 4][k % 4]` is the weight of vertex `i` at lane
-    /// `k` (the layout of [`RowWeights`]).
+    /// `k` (the layout of [`RowWeights`]); zero in every lane when the
+    /// resolve stage does not read them ([`Resolve::reads_barycentrics`]).
     pub barycentric: RowWeights,
     /// [`Visible::depth`] per lane (`0.0` in every lane when the resolve
     /// stage does not read it: [`Resolve::reads_depth`]).
@@ -451,6 +452,17 @@ pub trait Resolve<P>: Sync {
     /// fetching or evaluating the depth); every other field is unchanged.
     #[inline(always)]
     fn reads_depth(&self) -> bool {
+        true
+    }
+
+    /// Whether this stage reads [`Visible::barycentric`] /
+    /// [`VisibleRow::barycentric`] (default `true`). A stage that returns
+    /// `false` (one value per triangle, such as flat shading) gets zero
+    /// weights there in [`resolve_row`](Self::resolve_row)'s runs, and the
+    /// rasterizer neither sets up the winning primitives' interpolation nor
+    /// evaluates it; every other field is unchanged.
+    #[inline(always)]
+    fn reads_barycentrics(&self) -> bool {
         true
     }
 

@@ -475,6 +475,11 @@ impl<S: PixelSink> GouraudResolve<'_, S> {
 
 impl<S: PixelSink> Resolve<S::Pixel> for GouraudResolve<'_, S> {
     #[inline(always)]
+    fn reads_depth(&self) -> bool {
+        false
+    }
+
+    #[inline(always)]
     fn resolve(&self, _x: u32, _y: u32, visible: &Visible) -> S::Pixel {
         let colors = self.vertex_colors(visible.triangle);
         self.sink
@@ -610,6 +615,17 @@ impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
 /// each visible pixel's triangle, from the same per-face cells as the
 /// forward stage (a face's colour does not depend on which pixel asks).
 impl<S: PixelSink> Resolve<S::Pixel> for FlatShader<'_, '_, '_, S> {
+    // One colour per face: neither depth nor barycentrics are read.
+    #[inline(always)]
+    fn reads_depth(&self) -> bool {
+        false
+    }
+
+    #[inline(always)]
+    fn reads_barycentrics(&self) -> bool {
+        false
+    }
+
     #[inline(always)]
     fn resolve(&self, _x: u32, _y: u32, visible: &Visible) -> S::Pixel {
         let back = self.context.two_sided && !visible.front_facing;

@@ -303,3 +303,70 @@ fn runs_without_depth_carry_the_same_lanes_and_zero_depth() {
         }
     }
 }
+
+/// A [`Recorder`] behind a resolve stage that reads neither depth nor
+/// barycentrics (flat shading's case).
+struct WithoutWeights<'a>(&'a Recorder);
+
+impl Resolve<Record> for WithoutWeights<'_> {
+    fn resolve(&self, x: u32, y: u32, v: &Visible) -> Record {
+        self.0.resolve(x, y, v)
+    }
+
+    fn reads_depth(&self) -> bool {
+        false
+    }
+
+    fn reads_barycentrics(&self) -> bool {
+        false
+    }
+
+    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [Record]) {
+        self.0.resolve_row(x, y, row, out);
+    }
+}
+
+#[test]
+fn runs_without_weights_carry_the_same_triangles_and_facing() {
+    let zero = 0.0f32.to_bits();
+    for seed in 1..3 {
+        for config in configs() {
+            let recorder = Recorder {
+                shift: 0,
+                violations: Mutex::default(),
+                runs: Mutex::default(),
+            };
+            let (forward, _) = both(config, seed, &recorder);
+            let (vertices, triangles) = scene(seed, 120);
+            let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
+            let mut deferred = Buffer2d::new(333, 217, None);
+            Rasterizer::new(config).draw_deferred_x4(
+                &positions,
+                &triangles,
+                &WithoutWeights(&recorder),
+                None,
+                &mut deferred,
+            );
+            let violations = recorder.violations.into_inner().unwrap();
+            assert!(
+                violations.is_empty(),
+                "{:?}",
+                &violations[..5.min(violations.len())]
+            );
+            let expected: Vec<Record> = forward
+                .as_slice()
+                .iter()
+                .map(|r| r.map(|(_, _, t, f)| ([zero; 3], zero, t, f)))
+                .collect();
+            assert_eq!(expected, deferred.as_slice(), "seed {seed} {config:?}");
+            // Negative test: a stage that reads the weights gets real ones,
+            // which the zero-weight comparison tells apart.
+            let differ = expected
+                .iter()
+                .zip(without_depth(&forward))
+                .filter(|(a, b)| **a != *b)
+                .count();
+            assert!(differ > 10_000, "{differ}");
+        }
+    }
+}
