@@ -1826,6 +1826,15 @@ mod tests {
     }
 
     fn bound_with(case: &Case, shape_terms: ShapeTerms) -> Option<Vec3> {
+        bound_of(case, shape_terms, Extent::Enclosing)
+    }
+
+    /// The bound of `case` with the Taylor terms' triangle size `extent`.
+    fn bound_with_extent(case: &Case, extent: Extent) -> Option<Vec3> {
+        bound_of(case, ShapeTerms::Counted, extent)
+    }
+
+    fn bound_of(case: &Case, shape_terms: ShapeTerms, extent: Extent) -> Option<Vec3> {
         error_bound(
             &case.material,
             &Lobe::new(&case.material, case.specular, LOBE_FRACTION),
@@ -1835,21 +1844,6 @@ mod tests {
             case.position,
             case.normal,
             shape_terms,
-            Extent::Enclosing,
-        )
-    }
-
-    /// The bound of `case` with the Taylor terms' triangle size `extent`.
-    fn bound_with_extent(case: &Case, extent: Extent) -> Option<Vec3> {
-        error_bound(
-            &case.material,
-            &Lobe::new(&case.material, case.specular, LOBE_FRACTION),
-            &[case.light],
-            case.specular,
-            case.eye,
-            case.position,
-            case.normal,
-            ShapeTerms::Counted,
             extent,
         )
     }

@@ -4,7 +4,7 @@
 
 use glam::{Vec3, Vec4};
 
-use super::support::Rng;
+use super::support::{Rng, random_centre, random_varying, random_vertex};
 use crate::raster::EdgeRule;
 use crate::{
     Buffer2d, ClipVertex, CullMode, DepthTest, Fragment, Interpolation, RasterConfig, Rasterizer,
@@ -19,33 +19,10 @@ fn scene(seed: u64, count: usize) -> (Vec<ClipVertex<Vec4>>, Vec<[u32; 3]>) {
     let mut vertices = Vec::new();
     for t in 0..count {
         let size = [0.01, 0.1, 0.6, 3.0][t % 4];
-        let centre = Vec3::new(
-            rng.range(-1.2, 1.2) as f32,
-            rng.range(-1.2, 1.2) as f32,
-            rng.range(-6.0, -0.5) as f32,
-        );
+        let centre = random_centre(&mut rng);
         for _ in 0..3 {
-            let p = centre
-                + size
-                    * Vec3::new(
-                        rng.range(-1.0, 1.0) as f32,
-                        rng.range(-1.0, 1.0) as f32,
-                        rng.range(-1.0, 1.0) as f32,
-                    );
-            // Perspective with near 0.1 far 20: clip = (x, y, a z + b, -z).
-            let (n, f) = (0.1f32, 20.0f32);
-            let position = Vec4::new(
-                p.x,
-                p.y * 1.7,
-                -(f + n) / (f - n) * p.z - 2.0 * f * n / (f - n),
-                -p.z,
-            );
-            let varying = Vec4::new(
-                rng.range(0.0, 1.0) as f32,
-                rng.range(-2.0, 2.0) as f32,
-                rng.range(0.0, 100.0) as f32,
-                t as f32,
-            );
+            let position = random_vertex(&mut rng, centre, size);
+            let varying = random_varying(&mut rng, t);
             vertices.push(ClipVertex { position, varying });
         }
     }

@@ -4,9 +4,9 @@
 
 use std::sync::atomic::Ordering;
 
-use glam::{Vec3, Vec4};
+use glam::Vec4;
 
-use super::support::Rng;
+use super::support::{Rng, random_centre, random_varying, random_vertex};
 use crate::raster::LATER_TIES_WIN;
 use crate::{
     Buffer2d, ClipDepth, ClipVertex, CullMode, DepthTest, Fragment, FragmentShader, Interpolation,
@@ -24,34 +24,11 @@ fn scene(seed: u64, count: usize) -> (Vec<ClipVertex<Vec4>>, Vec<[u32; 3]>) {
     let mut twins = Vec::new();
     for t in 0..count {
         let size = [0.02, 0.15, 0.6, 3.0][t % 4];
-        let centre = Vec3::new(
-            rng.range(-1.2, 1.2) as f32,
-            rng.range(-1.2, 1.2) as f32,
-            rng.range(-6.0, -0.5) as f32,
-        );
+        let centre = random_centre(&mut rng);
         let base = vertices.len() as u32;
         for _ in 0..3 {
-            let p = centre
-                + size
-                    * Vec3::new(
-                        rng.range(-1.0, 1.0) as f32,
-                        rng.range(-1.0, 1.0) as f32,
-                        rng.range(-1.0, 1.0) as f32,
-                    );
-            // Perspective with near 0.1 far 20: clip = (x, y, a z + b, -z).
-            let (n, f) = (0.1f32, 20.0f32);
-            let position = Vec4::new(
-                p.x,
-                p.y * 1.7,
-                -(f + n) / (f - n) * p.z - 2.0 * f * n / (f - n),
-                -p.z,
-            );
-            let varying = Vec4::new(
-                rng.range(0.0, 1.0) as f32,
-                rng.range(-2.0, 2.0) as f32,
-                rng.range(0.0, 100.0) as f32,
-                t as f32,
-            );
+            let position = random_vertex(&mut rng, centre, size);
+            let varying = random_varying(&mut rng, t);
             vertices.push(ClipVertex { position, varying });
         }
         triangles.push([base, base + 1, base + 2]);

@@ -9,7 +9,7 @@ use std::sync::Mutex;
 
 use glam::{Vec3, Vec4};
 
-use super::support::Rng;
+use super::support::{Rng, random_centre, random_vertex};
 use crate::{
     Buffer2d, ClipVertex, CullMode, DepthTest, Fragment, RasterConfig, Rasterizer, Resolve,
     Visible, VisibleRow,
@@ -35,26 +35,9 @@ fn scene(seed: u64, count: usize) -> (Vec<ClipVertex<Vec3>>, Vec<[u32; 3]>) {
     let mut vertices = Vec::new();
     for t in 0..count {
         let size = [0.01, 0.1, 0.6, 3.0][t % 4];
-        let centre = Vec3::new(
-            rng.range(-1.2, 1.2) as f32,
-            rng.range(-1.2, 1.2) as f32,
-            rng.range(-6.0, -0.5) as f32,
-        );
+        let centre = random_centre(&mut rng);
         for one_hot in [Vec3::X, Vec3::Y, Vec3::Z] {
-            let p = centre
-                + size
-                    * Vec3::new(
-                        rng.range(-1.0, 1.0) as f32,
-                        rng.range(-1.0, 1.0) as f32,
-                        rng.range(-1.0, 1.0) as f32,
-                    );
-            let (n, f) = (0.1f32, 20.0f32);
-            let position = Vec4::new(
-                p.x,
-                p.y * 1.7,
-                -(f + n) / (f - n) * p.z - 2.0 * f * n / (f - n),
-                -p.z,
-            );
+            let position = random_vertex(&mut rng, centre, size);
             vertices.push(ClipVertex {
                 position,
                 varying: one_hot,
@@ -73,6 +56,26 @@ struct Recorder {
     violations: Mutex<Vec<String>>,
     /// Runs with `one_triangle` false and true.
     runs: Mutex<[u64; 2]>,
+}
+
+impl Recorder {
+    fn new(shift: usize) -> Recorder {
+        Recorder {
+            shift,
+            violations: Mutex::default(),
+            runs: Mutex::default(),
+        }
+    }
+
+    /// Panics with the first few run invariants that did not hold.
+    fn assert_no_violations(self) {
+        let violations = self.violations.into_inner().unwrap();
+        assert!(
+            violations.is_empty(),
+            "{:?}",
+            &violations[..5.min(violations.len())]
+        );
+    }
 }
 
 impl Resolve<Record> for Recorder {
@@ -138,7 +141,7 @@ fn configs() -> Vec<RasterConfig> {
 fn both(
     config: RasterConfig,
     seed: u64,
-    recorder: &Recorder,
+    recorder: &impl Resolve<Record>,
 ) -> (Buffer2d<Record>, Buffer2d<Record>) {
     let (vertices, triangles) = scene(seed, 120);
     let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
@@ -167,11 +170,7 @@ fn differing(a: &Buffer2d<Record>, b: &Buffer2d<Record>) -> usize {
 fn runs_carry_the_nearest_forward_fragment_bit_for_bit() {
     for seed in 1..4 {
         for config in configs() {
-            let recorder = Recorder {
-                shift: 0,
-                violations: Mutex::default(),
-                runs: Mutex::default(),
-            };
+            let recorder = Recorder::new(0);
             let (forward, deferred) = both(config, seed, &recorder);
             let covered = forward.as_slice().iter().filter(|p| p.is_some()).count();
             assert!(covered > 10_000, "{covered}");
@@ -180,12 +179,7 @@ fn runs_carry_the_nearest_forward_fragment_bit_for_bit() {
                 mixed > 100 && one > 1000,
                 "{mixed} mixed, {one} one-triangle runs"
             );
-            let violations = recorder.violations.into_inner().unwrap();
-            assert!(
-                violations.is_empty(),
-                "{:?}",
-                &violations[..5.min(violations.len())]
-            );
+            recorder.assert_no_violations();
             assert_eq!(differing(&forward, &deferred), 0, "seed {seed} {config:?}");
             // The default `resolve_row` (four-lane groups of `Visible`s,
             // then `resolve` per lane) gives the same records.
@@ -212,11 +206,7 @@ fn runs_carry_the_nearest_forward_fragment_bit_for_bit() {
 fn a_shifted_lane_is_caught() {
     // Negative test: reading each lane from its neighbour changes many
     // pixels, so the comparison above can fail.
-    let recorder = Recorder {
-        shift: 1,
-        violations: Mutex::default(),
-        runs: Mutex::default(),
-    };
+    let recorder = Recorder::new(1);
     let (forward, deferred) = both(RasterConfig::default(), 1, &recorder);
     assert!(differing(&forward, &deferred) > 1000);
 }
@@ -252,35 +242,9 @@ fn without_depth(records: &Buffer2d<Record>) -> Vec<Record> {
 fn runs_without_depth_carry_the_same_lanes_and_zero_depth() {
     for seed in 1..3 {
         for config in configs() {
-            let recorder = Recorder {
-                shift: 0,
-                violations: Mutex::default(),
-                runs: Mutex::default(),
-            };
-            let (vertices, triangles) = scene(seed, 120);
-            let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
-            let mut forward = Buffer2d::new(333, 217, None);
-            Rasterizer::new(config).draw(
-                &vertices,
-                &triangles,
-                &|f: &Fragment<Vec3>| Some(record(f.varying, f.depth, f.triangle, f.front_facing)),
-                None,
-                &mut forward,
-            );
-            let mut deferred = Buffer2d::new(333, 217, None);
-            Rasterizer::new(config).draw_deferred_x4(
-                &positions,
-                &triangles,
-                &WithoutDepth(&recorder),
-                None,
-                &mut deferred,
-            );
-            let violations = recorder.violations.into_inner().unwrap();
-            assert!(
-                violations.is_empty(),
-                "{:?}",
-                &violations[..5.min(violations.len())]
-            );
+            let recorder = Recorder::new(0);
+            let (forward, deferred) = both(config, seed, &WithoutDepth(&recorder));
+            recorder.assert_no_violations();
             assert_eq!(
                 without_depth(&forward),
                 deferred.as_slice(),
@@ -288,11 +252,7 @@ fn runs_without_depth_carry_the_same_lanes_and_zero_depth() {
             );
             // Negative test: a resolve that reads depth gets the real
             // depths, which the zero-depth comparison tells apart.
-            let reading = Recorder {
-                shift: 0,
-                violations: Mutex::default(),
-                runs: Mutex::default(),
-            };
+            let reading = Recorder::new(0);
             let (_, with_depth) = both(config, seed, &reading);
             let differ = without_depth(&forward)
                 .iter()
@@ -331,28 +291,9 @@ fn runs_without_weights_carry_the_same_triangles_and_facing() {
     let zero = 0.0f32.to_bits();
     for seed in 1..3 {
         for config in configs() {
-            let recorder = Recorder {
-                shift: 0,
-                violations: Mutex::default(),
-                runs: Mutex::default(),
-            };
-            let (forward, _) = both(config, seed, &recorder);
-            let (vertices, triangles) = scene(seed, 120);
-            let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
-            let mut deferred = Buffer2d::new(333, 217, None);
-            Rasterizer::new(config).draw_deferred_x4(
-                &positions,
-                &triangles,
-                &WithoutWeights(&recorder),
-                None,
-                &mut deferred,
-            );
-            let violations = recorder.violations.into_inner().unwrap();
-            assert!(
-                violations.is_empty(),
-                "{:?}",
-                &violations[..5.min(violations.len())]
-            );
+            let recorder = Recorder::new(0);
+            let (forward, deferred) = both(config, seed, &WithoutWeights(&recorder));
+            recorder.assert_no_violations();
             let expected: Vec<Record> = forward
                 .as_slice()
                 .iter()

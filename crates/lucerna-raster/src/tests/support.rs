@@ -2,10 +2,51 @@
 
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use glam::{DMat3, DVec3, Vec4};
+use glam::{DMat3, DVec3, Vec3, Vec4};
 
 use crate::raster::EdgeRule;
 use crate::{Buffer2d, ClipVertex, DepthTest, Fragment, RasterConfig, Rasterizer};
+
+/// The centre of a random test triangle in front of the eye (x, y in
+/// [−1.2, 1.2], z in [−6, −0.5]), for [`random_vertex`].
+pub fn random_centre(rng: &mut Rng) -> Vec3 {
+    Vec3::new(
+        rng.range(-1.2, 1.2) as f32,
+        rng.range(-1.2, 1.2) as f32,
+        rng.range(-6.0, -0.5) as f32,
+    )
+}
+
+/// A random vertex within `size` of `centre` per axis, in clip space of a
+/// perspective with near 0.1 and far 20: clip = (x, 1.7 y, a z + b, −z)
+/// (vertices behind the near plane give clipped pieces).
+pub fn random_vertex(rng: &mut Rng, centre: Vec3, size: f32) -> Vec4 {
+    let p = centre
+        + size
+            * Vec3::new(
+                rng.range(-1.0, 1.0) as f32,
+                rng.range(-1.0, 1.0) as f32,
+                rng.range(-1.0, 1.0) as f32,
+            );
+    let (n, f) = (0.1f32, 20.0f32);
+    Vec4::new(
+        p.x,
+        p.y * 1.7,
+        -(f + n) / (f - n) * p.z - 2.0 * f * n / (f - n),
+        -p.z,
+    )
+}
+
+/// A random four-component varying of triangle `t` (the last component is
+/// `t`, so a pixel tells which triangle it came from).
+pub fn random_varying(rng: &mut Rng, t: usize) -> Vec4 {
+    Vec4::new(
+        rng.range(0.0, 1.0) as f32,
+        rng.range(-2.0, 2.0) as f32,
+        rng.range(0.0, 100.0) as f32,
+        t as f32,
+    )
+}
 
 /// xorshift64* (the protocol's generator).
 pub struct Rng(u64);
