@@ -176,7 +176,7 @@ pub(crate) fn lane_count(mask: u8) -> u32 {
     u32::from(COUNTS[mask as usize])
 }
 
-/// Runs `$body` with `$t` bound to the [`DepthFn`] type of a [`DepthTest`].
+/// Runs `$body` with `$t` bound to the [`DepthFn`] type of a [`DepthTest`](crate::DepthTest).
 macro_rules! with_depth_test {
     ($test:expr, $t:ident => $body:expr) => {
         match $test {

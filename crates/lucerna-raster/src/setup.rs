@@ -282,8 +282,8 @@ const CLIP_MASK: u32 = OUT_NEAR
     | OUT_W;
 
 /// The outcode of a finite clip-space position: the comparisons of
-/// [`outcode_reference`] made four lanes at a time (`movmskps` masks), the
-/// same bits.
+/// `outcode_reference` (the one-comparison-at-a-time reference) made four
+/// lanes at a time (`movmskps` masks), the same bits.
 #[inline(always)]
 fn outcode(p: Vec4, s: &SetupState) -> u32 {
     let w = p.w;

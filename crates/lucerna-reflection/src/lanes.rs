@@ -1,5 +1,5 @@
 //! Lanes: the model is written once, generic over [`Lanes`], and evaluated
-//! either on one `f32` (the scalar [`shade`](crate::shade)), on four at
+//! either on one `f32` (the scalar [`shade()`](crate::shade())), on four at
 //! once in a [`glam::Vec4`] (the 4-lane [`shade_x4`](crate::shade_x4), SSE2 on
 //! x86-64) or on eight in two of them ([`Lanes8`], for
 //! [`shade_x8`](crate::shade_x8)).

@@ -5,7 +5,7 @@
 //! towards the eye?*, given a [`Material`], some [`Light`]s, the point, its
 //! normal and the eye position. It is the lighting half of Lucerna; the
 //! shading strategies (flat, Gouraud, Phong) differ only in where they call
-//! [`shade`] (one point) or [`shade_x4`] (four points at once, e.g. a 2 × 2
+//! [`shade()`] (one point) or [`shade_x4`] (four points at once, e.g. a 2 × 2
 //! pixel quad).
 //!
 //! It is **not** a renderer: it knows nothing of triangles, interpolation,
@@ -38,7 +38,7 @@
 //! # Written once, for one point, four or eight
 //!
 //! The equation is written once, generic over a private lane type: `f32` for
-//! [`shade`] / [`shade_terms`] and a [`glam::Vec4`] (SSE2 on x86-64) for
+//! [`shade()`] / [`shade_terms`] and a [`glam::Vec4`] (SSE2 on x86-64) for
 //! [`shade_x4`] / [`shade_terms_x4`], which take four points and normals as a
 //! [`Vec3x4`]. Every branch of the scalar model is a lane mask in the 4-lane
 //! one, and work is skipped where no lane needs it, so lane `i` of
@@ -101,7 +101,7 @@
 //! non-finite values, an attenuation that could divide by zero (`a = 0`), a
 //! range that is not finite and positive, zero-length directions and bad
 //! cone angles, each with a [`ReflectionError`] naming the field. After that,
-//! [`shade`] and [`shade_x4`] cannot fail; they never allocate, and a
+//! [`shade()`] and [`shade_x4`] cannot fail; they never allocate, and a
 //! material with `ks = 0` or a light with `Ls = 0` skips the specular power
 //! (for the whole call); a light facing away from every point, or out of
 //! range or outside its cone for all of them, costs no more than its ambient

@@ -351,7 +351,7 @@ impl Light {
     }
 
     /// Whether the light has any specular colour (`Ls` is not zero).
-    /// [`shade`](crate::shade) skips the specular power when it is false.
+    /// [`shade()`](crate::shade()) skips the specular power when it is false.
     #[must_use]
     pub fn has_specular(&self) -> bool {
         self.specular.cmpgt(Vec3::ZERO).any()
@@ -363,7 +363,7 @@ impl Light {
     /// A directional light is at infinite distance (`f32::INFINITY`). When
     /// the light sits at `position` (closer than about 1e-19, where the
     /// direction cannot be formed) the direction is `Vec3::ZERO` and the
-    /// distance 0; [`shade`](crate::shade) then lights the point head-on along
+    /// distance 0; [`shade()`](crate::shade()) then lights the point head-on along
     /// its normal. For finite input the result has no NaN.
     #[must_use]
     #[inline]

@@ -9,7 +9,7 @@ use crate::error::{ReflectionError, check_color};
 /// colour.
 ///
 /// Built through [`Material::new`], which rejects negative or non-finite
-/// values; a `Material` is therefore always safe to [`shade`](crate::shade)
+/// values; a `Material` is therefore always safe to [`shade()`](crate::shade())
 /// with. Reflectances above 1 are allowed (the model is unclamped).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
@@ -82,7 +82,7 @@ impl Material {
 
     /// Whether the material reflects any specular light (`ks` is not zero).
     ///
-    /// [`shade`](crate::shade) skips the specular power entirely when this is
+    /// [`shade()`](crate::shade()) skips the specular power entirely when this is
     /// false; strategies may use it to skip work of their own (e.g. an eye
     /// vector).
     #[must_use]

@@ -36,7 +36,7 @@ use core::ops::{Add, Div, Mul, Sub};
 
 use glam::Vec4;
 
-/// `f64` lanes for [`pow_wide`]: `f64` itself, or [`F64x4`].
+/// `f64` lanes for `pow_wide`: `f64` itself, or [`F64x4`].
 pub(crate) trait Wide:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
 {
@@ -108,7 +108,7 @@ impl Wide for f64 {
 /// Every operation is written out lane by lane (no `array::map` or closure
 /// arguments: those did not always inline, and a call per operation costs
 /// more than the arithmetic), and the selections compare and pick without a
-/// branch, so the whole [`pow_wide`] stays straight-line code.
+/// branch, so the whole `pow_wide` stays straight-line code.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct F64x4(pub(crate) [f64; 4]);
 
@@ -318,7 +318,7 @@ pub(crate) fn pow(x: f32, alpha: f32) -> f32 {
 /// `2^(−150.4/α)`), or 0 where that underflows (small α) or α = 0.
 ///
 /// Why it holds: for `0 < x ≤ c` the exact `α·log2 x ≤ −150.4`, and
-/// [`pow_wide`] evaluates `α·log2 x` to about 1e-10 relative, so its `y`
+/// `pow_wide` evaluates `α·log2 x` to about 1e-10 relative, so its `y`
 /// stays below −150, where it returns 0. The platform's `log2` and `exp2`
 /// only place the bound (an ulp either way stays inside the 0.4 margin and
 /// changes no result), so results stay platform-independent.
@@ -348,7 +348,7 @@ pub(crate) fn pow_wide<W: Wide>(x: W, alpha: f64) -> W {
     pow_core::<W, true>(x, alpha)
 }
 
-/// [`pow_wide`] for the specular lobe: bit for bit the same result where
+/// `pow_wide` for the specular lobe: bit for bit the same result where
 /// `x ∈ (zero_below(α), 1]` and `α > 0` (the only lanes the model keeps);
 /// other lanes are unspecified (finite or not; never a panic).
 ///
@@ -356,14 +356,14 @@ pub(crate) fn pow_wide<W: Wide>(x: W, alpha: f64) -> W {
 /// `y ≤ 0` as `x ≤ 1`, and `y > −150.4 − 1e-7` because `x` is above the
 /// largest `f32` `c` with `α·log2 c ≤ −150.4` (and above 0 with
 /// `|α·log2 x| ≤ 149·α < 150` where [`zero_below`] is 0, α < 1.004), with
-/// `y` good to 1e-10 relative. On `[−151, 129]` the clamp of [`pow_wide`] is
+/// `y` good to 1e-10 relative. On `[−151, 129]` the clamp of `pow_wide` is
 /// the identity and its overflow select never fires, so both are skipped.
 #[inline(always)]
 pub(crate) fn pow_in_lobe_wide<W: Wide>(x: W, alpha: f64) -> W {
     pow_core::<W, false>(x, alpha)
 }
 
-/// [`pow_wide`] (`FULL_DOMAIN`) or [`pow_in_lobe_wide`]: one evaluation.
+/// `pow_wide` (`FULL_DOMAIN`) or [`pow_in_lobe_wide`]: one evaluation.
 #[inline(always)]
 fn pow_core<W: Wide, const FULL_DOMAIN: bool>(x: W, alpha: f64) -> W {
     let splat = W::splat;

@@ -1,4 +1,4 @@
-//! [`shade`], [`shade_x4`] and [`shade_x8`]: the reflection model evaluated
+//! [`shade()`], [`shade_x4`] and [`shade_x8`]: the reflection model evaluated
 //! at one surface point, at four or at eight. This file (`evaluate`) is the only place the equation is
 //! written; [`crate::lanes`] holds the lane types it is generic over.
 
@@ -24,7 +24,7 @@ pub enum Specular {
 }
 
 /// The reflection model's result split into its parts, summed over all
-/// lights. [`shade`] is exactly [`ShadeTerms::total`] of [`shade_terms`].
+/// lights. [`shade()`] is exactly [`ShadeTerms::total`] of [`shade_terms`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ShadeTerms {
     /// The material's emission (added once).
@@ -38,7 +38,7 @@ pub struct ShadeTerms {
 }
 
 impl ShadeTerms {
-    /// `emission + ambient + diffuse + specular`: what [`shade`] returns.
+    /// `emission + ambient + diffuse + specular`: what [`shade()`] returns.
     #[must_use]
     #[inline]
     pub fn total(&self) -> Vec3 {
@@ -72,9 +72,9 @@ pub fn shade(
     shade_terms(material, lights, specular, position, normal, eye).total()
 }
 
-/// [`shade`], with the emission, ambient, diffuse and specular sums kept
+/// [`shade()`], with the emission, ambient, diffuse and specular sums kept
 /// apart (e.g. for a separate specular colour added after interpolation, or
-/// for inspecting one term). Same arguments and guarantees as [`shade`].
+/// for inspecting one term). Same arguments and guarantees as [`shade()`].
 #[must_use]
 #[inline]
 pub fn shade_terms(
@@ -101,14 +101,14 @@ pub fn shade_terms(
     }
 }
 
-/// [`shade`] for four surface points at once: lane `i` of the result equals
+/// [`shade()`] for four surface points at once: lane `i` of the result equals
 /// `shade(material, lights, specular, position.lane(i), normal.lane(i), eye)`
 /// bit for bit, for every input (NaN normals included).
 ///
 /// The four lanes are evaluated together in [`glam::Vec4`]s (SSE2 on
 /// x86-64); a branch of the scalar model is taken only when no lane needs
 /// the other side, so four points that all face away from a light skip it as
-/// one point would. The equation is the one [`shade`] evaluates, not a copy:
+/// one point would. The equation is the one [`shade()`] evaluates, not a copy:
 /// both are the same generic code. Never allocates; never NaN for finite
 /// arguments.
 #[must_use]
@@ -133,7 +133,7 @@ pub fn shade_x4(
     .into()
 }
 
-/// [`shade`] for eight surface points at once, as two [`Vec3x4`]s: lane
+/// [`shade()`] for eight surface points at once, as two [`Vec3x4`]s: lane
 /// `j` of half `h` of the result equals
 /// `shade(material, lights, specular, position[h].lane(j), normal[h].lane(j), eye)`
 /// bit for bit, for every input (NaN normals included).
@@ -682,7 +682,7 @@ mod tests {
             );
         }
     }
-    /// Eight points in one [`shade_x8`] give what eight [`shade`] calls
+    /// Eight points in one [`shade_x8`] give what eight [`shade()`] calls
     /// give, bit for bit, for points that take different branches (facing
     /// away, zero normal, outside and inside the lobe); and the comparison
     /// sees a broken variant that hands the halves back swapped, and a 1e-5

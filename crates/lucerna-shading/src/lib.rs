@@ -3,7 +3,7 @@
 //!
 //! This crate turns a render-ready [`Scene`] (meshes in object space with
 //! materials and world transforms, lights, an optional [`Camera`]) into a
-//! [`Frame`]: [`render`] runs the vertex stage, one draw call on
+//! [`Frame`]: [`render()`] runs the vertex stage, one draw call on
 //! `lucerna_raster` and the fragment stage, and returns 8-bit pixels plus
 //! per-stage [`StageTimings`]. The three [`Method`]s differ only in *where*
 //! they call the one reflection function, [`lucerna_reflection::shade`]:

@@ -10,7 +10,7 @@ use lucerna_reflection::Specular;
 
 use crate::Encoding;
 
-/// The largest image width or height [`crate::render`] accepts (larger
+/// The largest image width or height [`crate::render()`] accepts (larger
 /// values are clamped), and the largest supersampled width or height.
 pub const MAX_DIMENSION: u32 = 16384;
 
@@ -210,7 +210,7 @@ impl fmt::Display for OptionsError {
 impl std::error::Error for OptionsError {}
 
 impl RenderOptions {
-    /// Checks every field; [`crate::render`] clamps what this rejects.
+    /// Checks every field; [`crate::render()`] clamps what this rejects.
     ///
     /// # Errors
     /// The first out-of-range field.
