@@ -1185,6 +1185,22 @@ impl<'a> Geometry<'a> {
         }
     }
 
+    /// Whether every one of `triangles` has `material` (the very one: by
+    /// address, as [`Self::material_of_triangle`] hands them out).
+    #[inline(always)]
+    fn share_material(
+        &self,
+        triangles: impl IntoIterator<Item = u32>,
+        material: &Material,
+    ) -> bool {
+        match self.triangle_materials {
+            TriangleMaterials::Single => true,
+            TriangleMaterials::PerTriangle(_) => triangles
+                .into_iter()
+                .all(|t| std::ptr::eq(self.material_of_triangle(t), material)),
+        }
+    }
+
     #[inline]
     pub(crate) fn material_of_triangle(&self, triangle: u32) -> &Material {
         match &self.triangle_materials {
@@ -1470,15 +1486,7 @@ impl ShadeContext<'_, '_> {
     fn shade_lanes_x4(&self, quad: &Quad) -> Option<Vec3x4> {
         let g = self.geometry;
         let material = g.material_of_triangle(quad.triangle[0]);
-        let shared = quad.one_triangle
-            || match g.triangle_materials {
-                TriangleMaterials::Single => true,
-                TriangleMaterials::PerTriangle(_) => quad
-                    .triangle
-                    .iter()
-                    .all(|&t| std::ptr::eq(g.material_of_triangle(t), material)),
-            };
-        if !shared {
+        if !quad.one_triangle && !g.share_material(quad.triangle, material) {
             return None;
         }
         let (position, normal) = self.surface_points_x4(quad);
@@ -1500,14 +1508,7 @@ impl ShadeContext<'_, '_> {
     fn shade_lanes_x8(&self, quads: &[Quad; 2]) -> Option<[Vec3x4; 2]> {
         let g = self.geometry;
         let material = g.material_of_triangle(quads[0].triangle[0]);
-        let shared = match g.triangle_materials {
-            TriangleMaterials::Single => true,
-            TriangleMaterials::PerTriangle(_) => quads
-                .iter()
-                .flat_map(|q| q.triangle)
-                .all(|t| std::ptr::eq(g.material_of_triangle(t), material)),
-        };
-        if !shared {
+        if !g.share_material(quads.iter().flat_map(|q| q.triangle), material) {
             return None;
         }
         let (a, b) = (
