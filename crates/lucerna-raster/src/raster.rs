@@ -4,7 +4,7 @@ use glam::{BVec4A, Vec3, Vec4};
 
 use crate::setup::{
     ClipInfo, FIXED_HALF, FIXED_ONE, FLAG_FRONT, FLAG_SWAPPED, FLAG_TRIANGLE_W, NO_CLIP, Prim,
-    SUBPIXEL_BITS, TILE_H, TILE_W, Viewport, pixel_bounds,
+    SUBPIXEL_BITS, TILE_H, TILE_W, Viewport,
 };
 use crate::types::Interpolation;
 
@@ -68,7 +68,7 @@ impl Edges {
             e.a[i] = a;
             e.b[i] = b;
             e.c[i] = -(a * sx + b * sy);
-            let top_left = a > 0 || (a == 0 && b > 0);
+            let top_left = is_top_left(a, b);
             e.bias[i] = match rule {
                 EdgeRule::TopLeft => (!top_left) as i64,
                 #[cfg(test)]
@@ -92,6 +92,26 @@ impl Edges {
     }
 }
 
+/// Whether the edge with `E = a·x + b·y + c` (positive inside) is a top or
+/// left edge, `a > 0 || (a == 0 && b > 0)`, as the sign of one integer: with
+/// |a|, |b| < 2^30 (guard band), `a·2^31 + b` has the sign of `a`, or of `b`
+/// where `a = 0` (two instructions fewer per edge than the comparisons).
+#[inline(always)]
+pub(crate) fn is_top_left(a: i64, b: i64) -> bool {
+    (a << 31) + b > 0
+}
+
+/// Test builds: the comparisons [`is_top_left`] replaces, and a deliberately
+/// broken key (`a` weighted by 2^20 only, below the range of `b`).
+#[cfg(test)]
+pub(crate) fn is_top_left_reference(a: i64, b: i64, broken: bool) -> bool {
+    if broken {
+        (a << 20) + b > 0
+    } else {
+        a > 0 || (a == 0 && b > 0)
+    }
+}
+
 /// Pixels per tile.
 pub(crate) const TILE_PIXELS: usize = (TILE_W * TILE_H) as usize;
 
@@ -102,6 +122,37 @@ pub(crate) struct TileRect {
     pub y0: u32,
     pub x1: u32,
     pub y1: u32,
+}
+
+/// The pixels of `p`'s bounding box inside the tile `rect` (`[x0, y0, x1, y1]`,
+/// inclusive; `None` if none): `setup::pixel_bounds` clipped to `rect` in one
+/// step. A tile lies inside the viewport, so the viewport clamp is implied.
+#[inline(always)]
+pub(crate) fn pixel_bounds_in(p: &Prim, rect: &TileRect) -> Option<[u32; 4]> {
+    pixel_bounds_in_checked(p, rect, true)
+}
+
+/// Test builds: a deliberately broken [`pixel_bounds_in`] that rounds the
+/// box's low corner down instead of up (it takes in pixels whose centre
+/// lies outside the box).
+#[cfg(test)]
+pub(crate) fn pixel_bounds_in_broken(p: &Prim, rect: &TileRect) -> Option<[u32; 4]> {
+    pixel_bounds_in_checked(p, rect, false)
+}
+
+#[inline(always)]
+fn pixel_bounds_in_checked(p: &Prim, rect: &TileRect, round_up: bool) -> Option<[u32; 4]> {
+    let min_x = p.x[0].min(p.x[1]).min(p.x[2]);
+    let max_x = p.x[0].max(p.x[1]).max(p.x[2]);
+    let min_y = p.y[0].min(p.y[1]).min(p.y[2]);
+    let max_y = p.y[0].max(p.y[1]).max(p.y[2]);
+    let up = if round_up { FIXED_ONE - 1 } else { 0 };
+    // The same roundings as `pixel_bounds`.
+    let x0 = ((min_x - FIXED_HALF + up) >> SUBPIXEL_BITS).max(rect.x0 as i32);
+    let x1 = ((max_x - FIXED_HALF) >> SUBPIXEL_BITS).min(rect.x1 as i32 - 1);
+    let y0 = ((min_y - FIXED_HALF + up) >> SUBPIXEL_BITS).max(rect.y0 as i32);
+    let y1 = ((max_y - FIXED_HALF) >> SUBPIXEL_BITS).min(rect.y1 as i32 - 1);
+    (x0 <= x1 && y0 <= y1).then_some([x0 as u32, y0 as u32, x1 as u32, y1 as u32])
 }
 
 /// Window depth of a primitive at the centre of pixel `(x, y)`: a pure
@@ -328,16 +379,12 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
     mut ranked: Option<Ranked<'_>>,
     mut on_pass: F,
 ) {
-    let Some([bx0, by0, bx1, by1]) = pixel_bounds(p, vp) else {
+    // `rect` lies inside the viewport: the box clipped to it alone is the
+    // box clipped to both.
+    let _ = vp;
+    let Some([x0, y0, x1, y1]) = pixel_bounds_in(p, rect) else {
         return;
     };
-    let x0 = bx0.max(rect.x0);
-    let y0 = by0.max(rect.y0);
-    let x1 = bx1.min(rect.x1 - 1);
-    let y1 = by1.min(rect.y1 - 1);
-    if x0 > x1 || y0 > y1 {
-        return;
-    }
     #[cfg(test)]
     if rule == EdgeRule::I32FullEvaluation {
         raster_prim_i32::<T, F>(p, rect, [x0, y0, x1, y1], e, depth, depth_write, on_pass);

@@ -13,7 +13,7 @@ use crate::raster::{
 };
 use crate::setup::{
     CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
-    build_chunk, project_vertex,
+    build_chunk, project_vertices,
 };
 use crate::types::{
     ClipVertex, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader, Interpolation,
@@ -351,11 +351,14 @@ impl Rasterizer {
             ),
             Err(_) => (Vec::new(), Vec::new()),
         };
-        (0..vertex_count)
-            .into_par_iter()
-            .with_min_len(4096)
-            .map(|i| project_vertex(position(i as u32), &s))
-            .collect_into_vec(&mut projected);
+        // Every element is overwritten below, so a cached buffer of the
+        // right length is reused as it is (no clear pass).
+        projected.resize(vertex_count, ProjectedVertex::UNUSED);
+        const VERTEX_BLOCK: usize = 4096;
+        projected
+            .par_chunks_mut(VERTEX_BLOCK)
+            .enumerate()
+            .for_each(|(b, out)| project_vertices((b * VERTEX_BLOCK) as u32, out, &position, &s));
         chunks.resize_with(triangles.len().div_ceil(CHUNK), Chunk::default);
         chunks
             .par_iter_mut()
@@ -544,10 +547,11 @@ impl Rasterizer {
                     }
                     tile.fill(clear_depth);
                     let rect = tile_rect(&vp, t);
-                    for_each_prim(&built.chunks, t, |_, _, _, p| {
+                    // The depth test is dispatched once per tile, not per primitive.
+                    with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |_, _, _, p| {
                         let e = Edges::new(p, self.rule);
-                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll));
-                    });
+                        raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll);
+                    }));
                     store_tile(&mut rows, tile);
                 },
             );

@@ -403,8 +403,21 @@ pub(crate) struct ProjectedVertex {
     pub code: u32,
 }
 
+impl ProjectedVertex {
+    /// A placeholder for buffers that are overwritten before they are read.
+    pub(crate) const UNUSED: ProjectedVertex = ProjectedVertex {
+        x: 0,
+        y: 0,
+        z: 0.0,
+        code: OUT_NONFINITE,
+    };
+}
+
 /// Outcode bit of a vertex with a NaN or infinite coordinate.
 const OUT_NONFINITE: u32 = 2048;
+/// Test builds: the outcode bits of a vertex that is not projected.
+#[cfg(test)]
+pub(crate) const CLIP_OR_NONFINITE: u32 = CLIP_MASK | OUT_NONFINITE;
 
 /// The per-vertex pass: classify, and project when no clipping is needed.
 /// Each vertex is projected once, however many triangles share it.
@@ -434,6 +447,168 @@ pub(crate) fn project_vertex(p: Vec4, s: &SetupState) -> ProjectedVertex {
         z: v.z,
         code,
     }
+}
+
+/// `1.5 · 2^23`: adding it to an `f32` of magnitude below 2^22 rounds that
+/// to an integer, which is then the low bits of the sum's representation.
+const ROUND_MAGIC: f32 = 12_582_912.0;
+
+/// `floor(v + 0.5)` of four lanes: the value of [`round_to_int`] lane by
+/// lane for every lane whose value is inside the guard band (other lanes,
+/// possibly NaN or out of range, are discarded by the caller and never
+/// panic). Below 2^22 in magnitude (16384 px) by the magic-number rounding
+/// (`r = (s + M) − M` is `s` rounded to an integer, `floor(s) = r − (r > s)`,
+/// `r`'s integer the difference of the representations), else per lane.
+#[inline(always)]
+fn round_to_int_x4(v: Vec4) -> [i32; 4] {
+    let s = v + Vec4::splat(0.5);
+    if s.abs().cmplt(Vec4::splat(4_194_304.0)).all() {
+        let biased = s + Vec4::splat(ROUND_MAGIC);
+        let below = (biased - Vec4::splat(ROUND_MAGIC)).cmpgt(s).bitmask();
+        let b = biased.to_array();
+        let magic = ROUND_MAGIC.to_bits() as i32;
+        // Explicit lanes: `array::map` closures do not always inline.
+        return [
+            b[0].to_bits() as i32 - magic - (below & 1) as i32,
+            b[1].to_bits() as i32 - magic - ((below >> 1) & 1) as i32,
+            b[2].to_bits() as i32 - magic - ((below >> 2) & 1) as i32,
+            b[3].to_bits() as i32 - magic - ((below >> 3) & 1) as i32,
+        ];
+    }
+    // Far into the guard band (or a discarded lane): as `round_to_int`,
+    // wrapping (a discarded lane may hold `i32::MIN`).
+    let lane = |s: f32| {
+        let t = s as i32;
+        t.wrapping_sub(((t as f32) > s) as i32)
+    };
+    [lane(s.x), lane(s.y), lane(s.z), lane(s.w)]
+}
+
+/// `v.clamp(0.0, 1.0)` of four lanes with `f32::clamp`'s semantics (a lane
+/// equal to a bound keeps its own bits, so `-0.0` stays `-0.0`; NaN stays
+/// NaN), not `max` / `min` (which return the second operand on ties).
+#[inline(always)]
+fn clamp_unit_x4(v: Vec4) -> Vec4 {
+    let v = Vec4::select(v.cmplt(Vec4::ZERO), Vec4::ZERO, v);
+    Vec4::select(v.cmpgt(Vec4::ONE), Vec4::ONE, v)
+}
+
+/// `bit` in the lanes of `mask`, as an exact `f32` (the outcode is summed
+/// lane by lane in `f32`: distinct powers of two below 2^12, exact).
+#[inline(always)]
+fn bit_lanes(mask: glam::BVec4A, bit: u32) -> Vec4 {
+    Vec4::select(mask, Vec4::splat(bit as f32), Vec4::ZERO)
+}
+
+/// [`project_vertex`] of four vertices at once, lanes = vertices: the
+/// outcode's comparisons and the projection's arithmetic are the scalar
+/// ones lane by lane (IEEE operations, no contraction), so every vertex
+/// gets the bits [`project_vertex`] gives it (tested by
+/// `tests::outcode::four_vertex_projection_gives_the_scalar_bits`).
+#[inline(always)]
+fn project_vertex_x4(p: [Vec4; 4], s: &SetupState) -> [ProjectedVertex; 4] {
+    project_vertex_x4_with(p, s, clamp_unit_x4)
+}
+
+/// [`project_vertex_x4`] with the depth clamp as a parameter (test builds
+/// compare a deliberately broken one).
+#[inline(always)]
+fn project_vertex_x4_with(
+    p: [Vec4; 4],
+    s: &SetupState,
+    clamp_unit: impl Fn(Vec4) -> Vec4,
+) -> [ProjectedVertex; 4] {
+    let m = glam::Mat4::from_cols(p[0], p[1], p[2], p[3]).transpose();
+    let (x, y, z, w) = (m.x_axis, m.y_axis, m.z_axis, m.w_axis);
+    let finite = x.is_finite_mask() & y.is_finite_mask() & z.is_finite_mask() & w.is_finite_mask();
+    // The comparisons of `outcode`, lane by lane.
+    let gx = Vec4::splat(s.viewport.guard_x) * w;
+    let gy = Vec4::splat(s.viewport.guard_y) * w;
+    let near = match s.clip_depth {
+        ClipDepth::NegativeOneToOne => z.cmplt(-w),
+        ClipDepth::ZeroToOne => z.cmplt(Vec4::ZERO),
+    };
+    let code = bit_lanes(x.cmplt(-w), OUT_LEFT)
+        + bit_lanes(x.cmpgt(w), OUT_RIGHT)
+        + bit_lanes(y.cmplt(-w), OUT_BOTTOM)
+        + bit_lanes(y.cmpgt(w), OUT_TOP)
+        + bit_lanes(near, OUT_NEAR)
+        + bit_lanes(z.cmpgt(w), OUT_FAR)
+        + bit_lanes(x.cmplt(-gx), OUT_GUARD_LEFT)
+        + bit_lanes(x.cmpgt(gx), OUT_GUARD_RIGHT)
+        + bit_lanes(y.cmplt(-gy), OUT_GUARD_BOTTOM)
+        + bit_lanes(y.cmpgt(gy), OUT_GUARD_TOP)
+        + bit_lanes(w.cmple(Vec4::ZERO), OUT_W);
+    // The exact integer sum (below 2^12) as the low bits of `2^23 + code`.
+    let code = (Vec4::select(finite, code, Vec4::splat(OUT_NONFINITE as f32))
+        + Vec4::splat(8_388_608.0))
+    .to_array();
+    // The arithmetic of `project`, lane by lane.
+    let inv_w = Vec4::ONE / w;
+    let (nx, ny, nz) = (x * inv_w, y * inv_w, z * inv_w);
+    let wx = (nx * 0.5 + Vec4::splat(0.5)) * s.viewport.width_f;
+    let wy = (Vec4::splat(0.5) - ny * 0.5) * s.viewport.height_f;
+    let wz = match s.clip_depth {
+        ClipDepth::NegativeOneToOne => nz * 0.5 + Vec4::splat(0.5),
+        ClipDepth::ZeroToOne => nz,
+    };
+    let fx = round_to_int_x4(wx * FIXED_ONE as f32);
+    let fy = round_to_int_x4(wy * FIXED_ONE as f32);
+    let fz = clamp_unit(wz).to_array();
+    // Vertices that need clipping (or are not finite) are not projected.
+    let lane = |k: usize| {
+        let code = code[k].to_bits() - 8_388_608f32.to_bits();
+        let keep = code & (CLIP_MASK | OUT_NONFINITE) == 0;
+        ProjectedVertex {
+            x: if keep { fx[k] } else { 0 },
+            y: if keep { fy[k] } else { 0 },
+            z: if keep { fz[k] } else { 0.0 },
+            code,
+        }
+    };
+    [lane(0), lane(1), lane(2), lane(3)]
+}
+
+/// The per-vertex pass over `out.len()` vertices starting at `first`:
+/// [`project_vertex`] of each, four at a time ([`project_vertex_x4`]), the
+/// tail one at a time.
+#[inline]
+pub(crate) fn project_vertices(
+    first: u32,
+    out: &mut [ProjectedVertex],
+    position: &impl Fn(u32) -> Vec4,
+    s: &SetupState,
+) {
+    let mut quads = out.chunks_exact_mut(4);
+    let mut i = first;
+    for quad in &mut quads {
+        let p = [
+            position(i),
+            position(i + 1),
+            position(i + 2),
+            position(i + 3),
+        ];
+        quad.copy_from_slice(&project_vertex_x4(p, s));
+        i += 4;
+    }
+    for v in quads.into_remainder() {
+        *v = project_vertex(position(i), s);
+        i += 1;
+    }
+}
+
+/// Test builds: [`project_vertex_x4`] (the production per-vertex pass).
+#[cfg(test)]
+pub(crate) fn project_vertex_fast(p: [Vec4; 4], s: &SetupState) -> [ProjectedVertex; 4] {
+    project_vertex_x4(p, s)
+}
+
+/// Test builds: a deliberately broken [`project_vertex_x4`] whose depth
+/// clamp is `max(0).min(1)` (SSE `maxps` returns its second operand on
+/// ties, so `-0.0` becomes `+0.0`).
+#[cfg(test)]
+pub(crate) fn project_vertex_max_min_clamp(p: [Vec4; 4], s: &SetupState) -> [ProjectedVertex; 4] {
+    project_vertex_x4_with(p, s, |v| v.max(Vec4::ZERO).min(Vec4::ONE))
 }
 
 /// [`setup_triangle_into`] a plain list (test builds).
@@ -821,9 +996,12 @@ pub(crate) struct Chunk {
     pub items: Vec<u32>,
     pub culled: u64,
     pub clipped: u64,
-    /// Binning scratch: tile range `[x0, x1) × [y0, y1)` of each prim (as
-    /// `[x0, y0, x1, y1]`), and fill cursors.
-    ranges: Vec<[u16; 4]>,
+    /// Binning scratch: per prim its tile (one-tile prims, the vast
+    /// majority of small ones), or `BIN_MULTI | k` for the tile range
+    /// `multi[k]`, or `BIN_NONE`; the ranges `[x0, x1) × [y0, y1)` (as
+    /// `[x0, y0, x1, y1]`) of the prims touching several tiles; fill cursors.
+    bins: Vec<u32>,
+    multi: Vec<[u16; 4]>,
     cursor: Vec<u32>,
 }
 
@@ -870,6 +1048,11 @@ pub(crate) fn build_chunk(
     bin_chunk(chunk, &s.viewport);
 }
 
+/// [`Chunk::bins`] tag of a prim whose tile range is in [`Chunk::multi`].
+const BIN_MULTI: u32 = 1 << 31;
+/// [`Chunk::bins`] value of a prim that covers no pixel centre.
+const BIN_NONE: u32 = u32::MAX;
+
 /// Counting sort of a chunk's prims into tiles (stable: submission order).
 fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     let tiles = vp.tile_count();
@@ -879,11 +1062,13 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
         big,
         offsets,
         items,
-        ranges,
+        bins,
+        multi,
         cursor,
         ..
     } = chunk;
-    ranges.clear();
+    bins.clear();
+    multi.clear();
     offsets.clear();
     offsets.resize(tiles + 1, 0);
     for p in prims.iter() {
@@ -897,18 +1082,22 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
                     (y1 / TILE_H) as u16 + 1,
                 ];
                 if r[2] - r[0] == 1 && r[3] - r[1] == 1 {
-                    // Most small primitives touch one tile.
-                    offsets[r[1] as usize * tx + r[0] as usize + 1] += 1;
+                    // Most small primitives touch one tile (tile indices
+                    // are below 2^31: at most 2^28 tiles).
+                    let t = r[1] as usize * tx + r[0] as usize;
+                    offsets[t + 1] += 1;
+                    bins.push(t as u32);
                 } else {
                     for ty in r[1]..r[3] {
                         for t in r[0]..r[2] {
                             offsets[ty as usize * tx + t as usize + 1] += 1;
                         }
                     }
+                    bins.push(BIN_MULTI | multi.len() as u32);
+                    multi.push(r);
                 }
-                ranges.push(r);
             }
-            None => ranges.push([0, 0, 0, 0]),
+            None => bins.push(BIN_NONE),
         }
     }
     for t in 0..tiles {
@@ -917,16 +1106,20 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     let total = offsets[tiles] as usize;
     cursor.clear();
     cursor.extend_from_slice(&offsets[..tiles]);
-    items.clear();
+    // Every slot in `..total` is written exactly once below (a counting
+    // sort), so stale values from the previous draw need no clearing.
     items.resize(total, 0);
-    for (i, r) in ranges.iter().enumerate() {
-        if r[2] - r[0] == 1 && r[3] - r[1] == 1 {
-            // Most small primitives touch one tile.
-            let slot = &mut cursor[r[1] as usize * tx + r[0] as usize];
+    for (i, &bin) in bins.iter().enumerate() {
+        if bin & BIN_MULTI == 0 {
+            let slot = &mut cursor[bin as usize];
             items[*slot as usize] = i as u32;
             *slot += 1;
             continue;
         }
+        if bin == BIN_NONE {
+            continue;
+        }
+        let r = multi[(bin & !BIN_MULTI) as usize];
         for ty in r[1]..r[3] {
             for t in r[0]..r[2] {
                 let slot = &mut cursor[ty as usize * tx + t as usize];

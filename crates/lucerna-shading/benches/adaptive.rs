@@ -38,7 +38,7 @@ fn adaptive(c: &mut Criterion) {
         .expect("thread pool");
     let mut group = c.benchmark_group("adaptive_512_1t");
     group.sample_size(20);
-    for n in [32u32, 96, 192] {
+    for n in [8u32, 32, 96, 192] {
         let scene = lat_long(n);
         let frame = render(&scene, &options(Method::Adaptive));
         if let Some([flat, gouraud, phong]) = frame.adaptive_counts {

@@ -9,13 +9,22 @@
 //! 2. Every vertex lit once, four per `shade_x4` call
 //!    ([`ShadeContext::lit_vertices`]: a pass over all vertices costs less
 //!    than lighting the visible ones one at a time on first use).
-//! 3. One deferred pass: the first visible pixel of a triangle decides it
-//!    ([`ShadeContext::decide`]; the decision is one byte per triangle), so
-//!    back-facing, off-screen and hidden triangles are never decided; every
-//!    pixel then takes its triangle's flat colour (the mean
-//!    of its vertex colours), its interpolated vertex colours or per-pixel
-//!    lighting. A decision is a pure function of the triangle, so the frame
-//!    is bit-identical for any thread count.
+//! 3. The draw, by one of three [`Route`]s chosen per frame from the
+//!    triangles' mean projected size: every pixel takes its triangle's
+//!    flat colour (the mean of its vertex colours), its interpolated vertex
+//!    colours or per-pixel lighting, the same pixels by every route.
+//!    - [`Route::Deferred`]: a visibility pass, then the first visible
+//!      pixel of a triangle decides it ([`ShadeContext::decide`]; the
+//!      decision is one byte per triangle), so back-facing, off-screen and
+//!      hidden triangles are never decided.
+//!    - [`Route::Split`] (larger triangles, one-sided): the front-facing
+//!      on-screen triangles decided first, the flat ones drawn forward at
+//!      flat's price, then the others forward, each fragment shaded by its
+//!      triangle's decision, with no visibility pass and no resolve.
+//!    - [`Route::AllPhong`] (tiny triangles): Phong's own resolve.
+//!
+//!    A decision is a pure function of the triangle, so the frame is
+//!    bit-identical for any thread count.
 //!
 //! A decision first tries the vertex rule ([`gouraud_error_bound`]: a
 //! Taylor bound on |Phong − Gouraud| from the vertex data alone, no lighting
@@ -49,7 +58,10 @@ use std::sync::atomic::{AtomicU8, Ordering};
 use std::time::Instant;
 
 use glam::{Vec3, Vec4};
-use lucerna_raster::{Buffer2d, ROW_LANES, Rasterizer, Resolve, Visible, VisibleRow};
+use lucerna_raster::{
+    Buffer2d, ClipVertex, Fragment, FragmentRow, FragmentShader, FrontFace, ROW_LANES, Rasterizer,
+    Resolve, Visible, VisibleRow,
+};
 use lucerna_reflection::{Attenuation, Light, LightKind, Material, Specular, Vec3x4};
 use rayon::prelude::*;
 
@@ -460,11 +472,12 @@ impl ShadeContext<'_, '_> {
         };
         let pixels = target.width() as usize * target.height() as usize;
         // The whole-frame short cut lights no vertex.
-        let vertex_colors = if all_small(g.triangles.len(), pixels) {
-            Vec::new()
-        } else {
-            context.lit_vertices()
-        };
+        let vertex_colors =
+            if Route::of_frame(g.triangles.len(), pixels, self.two_sided) == Route::AllPhong {
+                Vec::new()
+            } else {
+                context.lit_vertices()
+            };
         let tuning = tuning();
         let budget = FrameBudget {
             vertex_colors: &vertex_colors,
@@ -487,27 +500,37 @@ impl ShadeContext<'_, '_> {
             context: &context,
             sink,
         };
-        if all_small(
-            g.triangles.len(),
-            target.width() as usize * target.height() as usize,
-        ) {
-            let resolve = AllPhong {
-                phong,
-                decisions: &decisions,
-            };
-            rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
-        } else {
-            let resolve = AdaptiveResolve {
-                context: &context,
-                sink,
-                decisions: &decisions,
-                budget: &budget,
-            };
-            rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
-        }
+        let resolve = AdaptiveResolve {
+            context: &context,
+            sink,
+            decisions: &decisions,
+            budget: &budget,
+        };
+        // The split route decides before the draw: it counts the triangles
+        // it shades (the others count those they decide, on first sight).
+        let shown = match Route::of_frame(g.triangles.len(), pixels, self.two_sided) {
+            Route::AllPhong => {
+                let resolve = AllPhong {
+                    phong,
+                    decisions: &decisions,
+                };
+                rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
+                None
+            }
+            Route::Deferred => {
+                rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &resolve, clear, target);
+                None
+            }
+            Route::Split => Some(resolve.draw_split(rasterizer, clear, target)),
+        };
         let mut counts = [0u64; 3];
-        for decision in &decisions {
-            if let Some(decided) = Decision::from_code(decision.load(Ordering::Relaxed)) {
+        for (t, decision) in decisions.iter().enumerate() {
+            let counted = shown
+                .as_ref()
+                .is_none_or(|shown| shown[t].load(Ordering::Relaxed) != 0);
+            if let Some(decided) = Decision::from_code(decision.load(Ordering::Relaxed))
+                && counted
+            {
                 counts[decided as usize] += 1;
             }
         }
@@ -1555,6 +1578,381 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
     }
 }
 
+/// How [`ShadeContext::draw_adaptive`] draws a frame: a closed set, chosen
+/// per frame from the triangles' mean projected size ([`Route::of_frame`]).
+/// Every route gives each visible pixel the colour of its triangle's
+/// decision (the same pixels: tested route against route).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Route {
+    /// Triangles so small that nearly all would be lit per pixel without a
+    /// decision ([`all_small`]): Phong's own resolve ([`AllPhong`]).
+    AllPhong,
+    /// A visibility pass, then [`AdaptiveResolve`] once per visible pixel.
+    Deferred,
+    /// Split by decision: two forward passes over one full-frame depth
+    /// buffer ([`AdaptiveResolve::draw_split`], one-sided frames). The
+    /// front-facing on-screen triangles are decided before the draw; those
+    /// decided flat are drawn first, one precomputed pixel each and nothing
+    /// interpolated (flat's price per pixel, not Gouraud's), then every
+    /// other triangle forward ([`AdaptiveForward`]: each fragment that
+    /// passes the depth test shaded by its triangle's decision at once,
+    /// Gouraud's and Phong's pixels from the rasterizer's own barycentrics),
+    /// the front-facing ones first. No visibility pass, no resolve;
+    /// fragments later overdrawn are shaded too, which larger triangles
+    /// make rare on convex shapes.
+    Split,
+}
+
+/// [`Route::of_frame`] splits a frame by decision where there is at most
+/// one triangle per this many target pixels (half of them facing away).
+/// Set by measurement (instructions per frame, the chart's 512² one-thread
+/// frames, split against deferred): split is 3–10 % cheaper on the
+/// lat-long spheres N = 8 … 48 (29 target pixels a triangle at N = 48),
+/// icosphere levels 3 and 4 and the taxi; 4 % dearer at N = 64 (16 pixels)
+/// and 41 % on the teapot (17 pixels, much overdraw), 7 % on the torus
+/// (114 pixels, but concave: overdrawn front faces are shaded).
+const SPLIT_PIXELS_PER_TRIANGLE: f32 = 24.0;
+
+#[cfg(test)]
+thread_local! {
+    /// The tests' override of [`Route::of_frame`] on this thread (the
+    /// route is chosen on the thread that calls `render`).
+    pub(crate) static FORCED_ROUTE: std::cell::Cell<Option<Route>> =
+        const { std::cell::Cell::new(None) };
+}
+
+#[cfg(test)]
+thread_local! {
+    /// The tests' deliberately broken forward route on this thread: rows
+    /// of back faces handed to the resolve as front-facing.
+    pub(crate) static BROKEN_FORWARD_FACING: std::cell::Cell<bool> =
+        const { std::cell::Cell::new(false) };
+}
+
+impl Route {
+    /// The route for `triangles` triangles on `target_pixels` pixels:
+    /// [`Route::AllPhong`] for [`all_small`] frames, [`Route::Split`] for
+    /// one-sided frames whose triangles average at least
+    /// [`SPLIT_PIXELS_PER_TRIANGLE`] target pixels (and whose corners fit
+    /// `u32` indices), [`Route::Deferred`] otherwise (two-sided frames
+    /// included: the split's facing test, in floating point, could
+    /// disagree with the rasterizer's on a triangle seen edge-on, and a
+    /// back face must not take its front's decision).
+    pub(crate) fn of_frame(triangles: usize, target_pixels: usize, two_sided: bool) -> Route {
+        #[cfg(test)]
+        if let Some(route) = FORCED_ROUTE.with(std::cell::Cell::get) {
+            return route;
+        }
+        if all_small(triangles, target_pixels) {
+            Route::AllPhong
+        } else if !two_sided
+            && triangles as f32 * SPLIT_PIXELS_PER_TRIANGLE <= target_pixels as f32
+            && triangles
+                .checked_mul(3)
+                .is_some_and(|n| n <= u32::MAX as usize)
+        {
+            Route::Split
+        } else {
+            Route::Deferred
+        }
+    }
+}
+
+/// The corners of the triangles `ids` (of `triangles`, over the vertices
+/// `clip`) as vertices of their own, carrying the unit barycentric of
+/// their corner (`Vec3::X`, `Y`, `Z`), and the triangles over them
+/// (`[3k, 3k + 1, 3k + 2]` for the `k`-th id): the rasterizer's
+/// interpolated varying of a fragment is then its perspective-correct
+/// barycentrics with respect to the original triangle (`1·w₀ + 0·w₁ +
+/// 0·w₂ = w₀`), the [`Visible::barycentric`] the deferred route gets, and
+/// positions, and so clipping, coverage and depth, are those of the shared
+/// mesh.
+pub(crate) fn corner_vertices(
+    clip: &[Vec4],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+) -> (Vec<ClipVertex<Vec3>>, Vec<[u32; 3]>) {
+    const CORNER: [Vec3; 3] = [Vec3::X, Vec3::Y, Vec3::Z];
+    let corners: Vec<[ClipVertex<Vec3>; 3]> = ids
+        .par_iter()
+        .with_min_len(TRIANGLE_CHUNK)
+        .map(|&t| {
+            let triangle = triangles[t as usize];
+            [0, 1, 2].map(|i| ClipVertex {
+                position: clip[triangle[i] as usize],
+                varying: CORNER[i],
+            })
+        })
+        .collect();
+    let indices = (0..corners.len() as u32)
+        .map(|k| [3 * k, 3 * k + 1, 3 * k + 2])
+        .collect();
+    (corners.into_flattened(), indices)
+}
+
+/// The second pass of [`Route::Split`]: each fragment
+/// (or row of eight) handed to [`AdaptiveResolve`] as the [`Visible`]
+/// (or [`VisibleRow`]) the deferred route would give it, so a pixel gets
+/// the same colour by either route: its triangle decided on first sight
+/// (a pure function of the triangle), flat and Gouraud from the vertex
+/// colours, Phong (and two-sided back faces) lit per pixel. The varyings
+/// are the corners' barycentrics ([`corner_vertices`]).
+struct AdaptiveForward<'r, 'a, 'g, 'x, 'v, S> {
+    resolve: &'r AdaptiveResolve<'a, 'g, 'x, 'v, S>,
+    /// The frame's triangle id of each submitted triangle.
+    ids: &'r [u32],
+    /// Per frame triangle: non-zero once it has been shaded ([`shown`]).
+    shown: &'r [AtomicU8],
+    /// The tests' broken variant: rows handed over as front-facing
+    /// whatever their facing ([`BROKEN_FORWARD_FACING`]).
+    #[cfg(test)]
+    rows_taken_front: bool,
+}
+
+impl<S> AdaptiveForward<'_, '_, '_, '_, '_, S> {
+    /// The frame's id of submitted triangle `triangle`.
+    #[inline(always)]
+    fn frame_id(&self, triangle: u32) -> u32 {
+        let id = self.ids[triangle as usize];
+        shown(self.shown, id);
+        id
+    }
+
+    /// Whether `row`'s lanes face the viewer.
+    #[inline(always)]
+    fn takes_front<V>(&self, row: &FragmentRow<V>) -> bool {
+        #[cfg(test)]
+        if self.rows_taken_front {
+            return true;
+        }
+        row.front_facing
+    }
+}
+
+impl<S: PixelSink> FragmentShader<Vec3, S::Pixel> for AdaptiveForward<'_, '_, '_, '_, '_, S> {
+    /// Never discards; the pixel is a function of the fragment (the
+    /// decision is a function of its triangle).
+    const ORDER_FREE: bool = true;
+
+    #[inline(always)]
+    fn shade(&self, fragment: &Fragment<Vec3>) -> Option<S::Pixel> {
+        let visible = Visible {
+            triangle: self.frame_id(fragment.triangle),
+            barycentric: fragment.varying,
+            depth: fragment.depth,
+            front_facing: fragment.front_facing,
+        };
+        Some(self.resolve.resolve(fragment.x, fragment.y, &visible))
+    }
+
+    /// The row as a one-triangle [`VisibleRow`]: the lanes outside the mask
+    /// (unspecified in a fragment row, finite or not) take the first
+    /// covered lane's weights, as a visibility row's uncovered lanes hold a
+    /// covered lane's values.
+    #[inline(always)]
+    fn shade_row(&self, row: &FragmentRow<Vec3>, out: &mut [S::Pixel]) -> u8 {
+        if row.mask == 0 {
+            return 0;
+        }
+        let Some((_, weights)) = row.interpolation() else {
+            // Not interpolated (never for a `Vec3` varying under the
+            // adaptive draw's perspective interpolation): lane by lane.
+            for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+                if row.mask & (1 << k) != 0
+                    && let Some(pixel) = self.shade(&row.fragment(k))
+                {
+                    *slot = pixel;
+                }
+            }
+            return row.mask;
+        };
+        let mut barycentric = *weights;
+        if row.mask != 0xff {
+            let first = row.mask.trailing_zeros() as usize;
+            for w in &mut barycentric {
+                let fill = w[first / 4][first % 4];
+                for (h, half) in w.iter_mut().enumerate() {
+                    let mut lanes = half.to_array();
+                    for (j, lane) in lanes.iter_mut().enumerate() {
+                        if row.mask & (1 << (4 * h + j)) == 0 {
+                            *lane = fill;
+                        }
+                    }
+                    *half = Vec4::from_array(lanes);
+                }
+            }
+        }
+        let visible = VisibleRow {
+            mask: row.mask,
+            one_triangle: true,
+            triangle: [self.frame_id(row.triangle); ROW_LANES],
+            barycentric,
+            depth: row.depth,
+            front_facing: if self.takes_front(row) { 0xff } else { 0 },
+        };
+        self.resolve.resolve_row(row.x, row.y, &visible, out);
+        row.mask
+    }
+}
+
+/// Where [`AdaptiveResolve::draw_split`] draws a triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pass {
+    /// Front-facing, on screen and decided flat: the first pass.
+    Flat,
+    /// Front-facing and on screen, decided Gouraud or Phong: the second
+    /// pass, first.
+    Front,
+    /// Anything else (back-facing, degenerate, crossing the eye plane, off
+    /// screen): the second pass, last, decided on first sight.
+    Rest,
+}
+
+/// [`Route::Split`]'s first pass: each flat-decided triangle's one pixel,
+/// looked up (no varyings, nothing interpolated).
+struct FlatPass<'p, P> {
+    /// Per submitted triangle.
+    pixels: &'p [P],
+    /// The frame's id of each submitted triangle.
+    ids: &'p [u32],
+    /// Per frame triangle: non-zero once it has been shaded ([`shown`]).
+    shown: &'p [AtomicU8],
+}
+
+impl<P: Copy + Sync> FragmentShader<(), P> for FlatPass<'_, P> {
+    #[inline(always)]
+    fn shade(&self, fragment: &Fragment<()>) -> Option<P> {
+        shown(self.shown, self.ids[fragment.triangle as usize]);
+        Some(self.pixels[fragment.triangle as usize])
+    }
+
+    #[inline(always)]
+    fn shade_row(&self, row: &FragmentRow<()>, out: &mut [P]) -> u8 {
+        shown(self.shown, self.ids[row.triangle as usize]);
+        let pixel = self.pixels[row.triangle as usize];
+        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+            if row.mask & (1 << k) != 0 {
+                *slot = pixel;
+            }
+        }
+        row.mask
+    }
+}
+
+/// Marks frame triangle `triangle` as shaded (a load first, so that the
+/// cache line is only written once).
+#[inline(always)]
+fn shown(cells: &[AtomicU8], triangle: u32) {
+    let cell = &cells[triangle as usize];
+    if cell.load(Ordering::Relaxed) == 0 {
+        cell.store(1, Ordering::Relaxed);
+    }
+}
+
+/// Whether all three clip positions lie outside one plane of the view
+/// volume's sides (x, y against ±w): no pixel of the triangle is on screen.
+#[inline(always)]
+fn off_screen(clip: [Vec4; 3]) -> bool {
+    let all = |f: fn(Vec4) -> bool| clip.iter().all(|&c| f(c));
+    all(|c| c.x > c.w) || all(|c| c.x < -c.w) || all(|c| c.y > c.w) || all(|c| c.y < -c.w)
+}
+
+impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
+    /// [`Route::Split`]: decides every front-facing on-screen triangle
+    /// before the draw (in parallel; a decision is a pure function of the
+    /// triangle), clears `target` and a full-frame depth buffer, draws the
+    /// flat-decided triangles with their one pixel each ([`FlatPass`]),
+    /// then the rest over the same depth ([`AdaptiveForward`]),
+    /// front-facing ones first, each pass in
+    /// submission order. A pixel's nearest triangle is the deferred route's
+    /// except where two triangles of different passes (or the second pass's
+    /// two halves) have exactly the same depth there, where the earlier
+    /// pass wins instead of the earlier submission.
+    ///
+    /// Returns per frame triangle whether a fragment of it was shaded: the
+    /// triangles `Frame::adaptive_counts` counts on this route (those
+    /// decided but never drawn, such as front faces that cover no pixel
+    /// centre, are left out, as the deferred route never decides them).
+    fn draw_split(
+        &self,
+        rasterizer: &Rasterizer,
+        clear: S::Pixel,
+        target: &mut Buffer2d<S::Pixel>,
+    ) -> Vec<AtomicU8> {
+        let g = self.context.geometry;
+        let counter_clockwise = rasterizer.config().front_face == FrontFace::CounterClockwise;
+        let passes: Vec<Pass> = (0..g.triangles.len())
+            .into_par_iter()
+            .with_min_len(TRIANGLE_CHUNK / 4)
+            .map(|t| {
+                let clip = g.triangles[t].map(|i| g.clip[i as usize]);
+                if clip.iter().any(|c| c.w <= 0.0) || off_screen(clip) {
+                    return Pass::Rest;
+                }
+                let [p, q, r] = clip.map(|c| glam::Vec2::new(c.x, c.y) / c.w);
+                let area = (q - p).perp_dot(r - p);
+                let front = if counter_clockwise {
+                    area > 0.0
+                } else {
+                    area < 0.0
+                };
+                if !front {
+                    Pass::Rest
+                } else if self.decision(t as u32) == Decision::Flat {
+                    Pass::Flat
+                } else {
+                    Pass::Front
+                }
+            })
+            .collect();
+        let passes = &passes;
+        let ids_of =
+            |pass: Pass| (0..g.triangles.len() as u32).filter(move |&t| passes[t as usize] == pass);
+        let flat_ids: Vec<u32> = ids_of(Pass::Flat).collect();
+        let rest_ids: Vec<u32> = ids_of(Pass::Front).chain(ids_of(Pass::Rest)).collect();
+        let pixels: Vec<S::Pixel> = flat_ids
+            .iter()
+            .map(|&t| {
+                let [a, b, c] = self.vertex_colors(t);
+                self.sink.pixel((a + b + c) / 3.0)
+            })
+            .collect();
+        let positions: Vec<ClipVertex<()>> = g
+            .clip
+            .iter()
+            .map(|&position| ClipVertex {
+                position,
+                varying: (),
+            })
+            .collect();
+        let flat_triangles: Vec<[u32; 3]> =
+            flat_ids.iter().map(|&t| g.triangles[t as usize]).collect();
+        let mut depth = Buffer2d::new(
+            target.width(),
+            target.height(),
+            rasterizer.config().clear_depth,
+        );
+        target.fill(clear);
+        let shown: Vec<AtomicU8> = (0..g.triangles.len()).map(|_| AtomicU8::new(0)).collect();
+        let flat = FlatPass {
+            pixels: &pixels,
+            ids: &flat_ids,
+            shown: &shown,
+        };
+        rasterizer.draw_with_depth(&positions, &flat_triangles, &flat, target, &mut depth);
+        let (corners, corner_triangles) = corner_vertices(&g.clip, &g.triangles, &rest_ids);
+        let shader = AdaptiveForward {
+            resolve: self,
+            ids: &rest_ids,
+            shown: &shown,
+            #[cfg(test)]
+            rows_taken_front: BROKEN_FORWARD_FACING.with(std::cell::Cell::get),
+        };
+        rasterizer.draw_with_depth(&corners, &corner_triangles, &shader, target, &mut depth);
+        shown
+    }
+}
+
 /// The index of `material` in `materials`, which it borrows from (as
 /// `Geometry::material_of_triangle` returns it): its offset in the slice.
 #[inline]
@@ -2305,5 +2703,241 @@ mod tests {
         // fails, so it can.
         let loose = max_difference(&render(crate::Method::Adaptive, 6.0), &phong);
         assert!(loose > 1, "{loose}");
+    }
+
+    /// The route tests' scenes: (name, scene, two-sided, culls). Mixed
+    /// decisions (a coarse sphere with a sharp highlight beside a finer
+    /// torus of another material), near-plane clipping (a floor reaching
+    /// behind the eye), and back faces in view (a plane seen from below,
+    /// two-sided or not, with a sphere in front of it).
+    fn route_scenes() -> Vec<(&'static str, crate::Scene, bool, lucerna_raster::CullMode)> {
+        use glam::Mat4;
+        use lucerna_mesh::shapes;
+        use lucerna_raster::CullMode;
+        let material = |kd: Vec3, ks: f32, shininess: f32| {
+            Material::new(
+                Vec3::splat(0.08),
+                kd,
+                Vec3::splat(ks),
+                shininess,
+                Vec3::ZERO,
+            )
+            .unwrap()
+        };
+        let object = |name: &str, mesh, material, world_from_object| crate::Object {
+            name: name.to_owned(),
+            mesh,
+            material,
+            world_from_object,
+        };
+        let light = Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE).unwrap();
+        let fill = Light::new(
+            LightKind::Directional {
+                direction: Vec3::new(0.3, -1.0, -0.4),
+            },
+            Vec3::splat(0.05),
+            Vec3::splat(0.4),
+            Vec3::splat(0.4),
+        )
+        .unwrap();
+        let mixed = crate::Scene {
+            objects: vec![
+                object(
+                    "coarse sphere",
+                    shapes::uv_sphere(1.0, 12, 6),
+                    material(Vec3::new(0.7, 0.5, 0.3), 0.8, 200.0),
+                    Mat4::from_translation(Vec3::new(-1.2, 0.0, 0.0)),
+                ),
+                object(
+                    "torus",
+                    shapes::torus(0.8, 0.3, 48, 24),
+                    material(Vec3::new(0.3, 0.5, 0.7), 0.2, 10.0),
+                    Mat4::from_translation(Vec3::new(1.2, 0.0, 0.0)) * Mat4::from_rotation_x(1.0),
+                ),
+            ],
+            lights: vec![light, fill],
+            camera: Some(crate::Camera {
+                eye: Vec3::new(0.0, 0.5, 5.0),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                ..crate::Camera::default()
+            }),
+        };
+        let clipped = crate::Scene {
+            objects: vec![
+                object(
+                    "floor",
+                    shapes::plane(20.0, 6),
+                    material(Vec3::new(0.6, 0.6, 0.5), 0.5, 60.0),
+                    Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0)),
+                ),
+                object(
+                    "sphere",
+                    shapes::uv_sphere(1.0, 16, 8),
+                    material(Vec3::new(0.7, 0.5, 0.3), 0.6, 80.0),
+                    Mat4::IDENTITY,
+                ),
+            ],
+            lights: vec![
+                Light::point(Vec3::new(0.5, 1.5, 2.0), Vec3::ONE).unwrap(),
+                fill,
+            ],
+            camera: Some(crate::Camera {
+                eye: Vec3::new(0.0, -0.6, 3.0),
+                target: Vec3::new(0.0, -0.3, 0.0),
+                up: Vec3::Y,
+                near: 0.1,
+                ..crate::Camera::default()
+            }),
+        };
+        let from_below = crate::Scene {
+            objects: vec![
+                object(
+                    "plane",
+                    shapes::plane(4.0, 2),
+                    material(Vec3::new(0.6, 0.6, 0.5), 0.5, 20.0),
+                    Mat4::IDENTITY,
+                ),
+                object(
+                    "sphere",
+                    shapes::uv_sphere(0.4, 16, 8),
+                    material(Vec3::new(0.7, 0.5, 0.3), 0.6, 80.0),
+                    Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0)),
+                ),
+            ],
+            lights: vec![Light::point(Vec3::new(0.5, -2.0, 1.0), Vec3::ONE).unwrap()],
+            camera: Some(crate::Camera {
+                eye: Vec3::new(0.0, -3.0, 0.5),
+                target: Vec3::ZERO,
+                up: Vec3::Z,
+                ..crate::Camera::default()
+            }),
+        };
+        vec![
+            ("mixed", mixed.clone(), false, CullMode::None),
+            (
+                "mixed, back faces culled",
+                mixed.clone(),
+                false,
+                CullMode::Back,
+            ),
+            ("mixed, front faces culled", mixed, false, CullMode::Front),
+            ("clipped", clipped, false, CullMode::None),
+            (
+                "from below, two-sided",
+                from_below.clone(),
+                true,
+                CullMode::None,
+            ),
+            ("from below, one-sided", from_below, false, CullMode::None),
+        ]
+    }
+
+    /// Renders `scene` by `route` (and, `broken`, the broken forward
+    /// facing) at 640 × 480, `encoding`, supersampled `ssaa` times.
+    fn by_route(
+        scene: &crate::Scene,
+        two_sided: bool,
+        cull: lucerna_raster::CullMode,
+        route: Route,
+        broken: bool,
+        (encoding, ssaa): (crate::Encoding, u32),
+    ) -> crate::Frame {
+        FORCED_ROUTE.with(|r| r.set(Some(route)));
+        BROKEN_FORWARD_FACING.with(|b| b.set(broken));
+        let frame = crate::render(
+            scene,
+            &crate::RenderOptions {
+                width: 640,
+                height: 480,
+                method: crate::Method::Adaptive,
+                two_sided,
+                cull,
+                encoding,
+                ssaa,
+                ..crate::RenderOptions::default()
+            },
+        );
+        FORCED_ROUTE.with(|r| r.set(None));
+        BROKEN_FORWARD_FACING.with(|b| b.set(false));
+        frame
+    }
+
+    /// Pixels (of `a`, `b`) whose bytes differ.
+    fn differing_pixels(a: &crate::Frame, b: &crate::Frame) -> usize {
+        a.pixels
+            .iter()
+            .zip(&b.pixels)
+            .filter(|(p, q)| p != q)
+            .count()
+    }
+
+    /// The split route gives every pixel the deferred route's bytes:
+    /// mixed decisions, clipped triangles, both cull modes, two-sided back
+    /// faces, sRGB and linear output, supersampled; and it decides the
+    /// same triangles the same way (it may decide a few more: fragments
+    /// that are later overdrawn). The negative control: a forward route
+    /// that hands back-face rows over as front-facing differs where back
+    /// faces of a two-sided draw are in view, so the comparison can fail.
+    #[test]
+    fn the_split_route_gives_the_deferred_routes_pixels() {
+        let mut mixed_counts = [0u64; 3];
+        for (name, scene, two_sided, cull) in route_scenes() {
+            for output in [(crate::Encoding::Srgb, 1), (crate::Encoding::Linear, 2)] {
+                let frame =
+                    |route, broken| by_route(&scene, two_sided, cull, route, broken, output);
+                let deferred = frame(Route::Deferred, false);
+                let d = deferred.adaptive_counts.unwrap();
+                if name == "mixed" {
+                    mixed_counts = d;
+                }
+                for route in [Route::Split] {
+                    let forward = frame(route, false);
+                    assert_eq!(
+                        differing_pixels(&deferred, &forward),
+                        0,
+                        "{name} {output:?} {route:?}: the routes differ"
+                    );
+                    let f = forward.adaptive_counts.unwrap();
+                    for k in 0..3 {
+                        assert!(f[k] >= d[k], "{name} {output:?} {route:?}: {d:?} vs {f:?}");
+                    }
+                    let broken = frame(route, true);
+                    let differ = differing_pixels(&deferred, &broken);
+                    if two_sided {
+                        assert!(
+                            differ > 1000,
+                            "{name} {output:?} {route:?}: broken differs on {differ}"
+                        );
+                    } else {
+                        // One-sided rows have no back-face lighting to get wrong.
+                        assert_eq!(differ, 0, "{name} {output:?} {route:?}");
+                    }
+                }
+            }
+        }
+        assert!(
+            mixed_counts.iter().all(|&n| n >= 10),
+            "the mixed scene decides every way: {mixed_counts:?}"
+        );
+    }
+
+    /// [`Route::of_frame`]: Phong's resolve for tiny triangles, split for
+    /// large ones of a one-sided frame, deferred otherwise.
+    #[test]
+    fn the_route_follows_the_triangle_size() {
+        let pixels = 512 * 512;
+        for two_sided in [false, true] {
+            let large = if two_sided {
+                Route::Deferred
+            } else {
+                Route::Split
+            };
+            assert_eq!(Route::of_frame(150_000, pixels, two_sided), Route::AllPhong);
+            assert_eq!(Route::of_frame(16_000, pixels, two_sided), Route::Deferred);
+            assert_eq!(Route::of_frame(9_000, pixels, two_sided), large);
+            assert_eq!(Route::of_frame(4_000, pixels, two_sided), large);
+            assert_eq!(Route::of_frame(1, pixels, two_sided), large);
+        }
     }
 }

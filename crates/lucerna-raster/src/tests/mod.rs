@@ -1,6 +1,7 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
 mod depth;
+mod edges;
 mod outcode;
 mod packed;
 mod paths;
