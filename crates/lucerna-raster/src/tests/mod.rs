@@ -1,5 +1,6 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
+mod bounds;
 mod depth;
 mod edges;
 mod outcode;
