@@ -172,19 +172,15 @@ fn depth_in_row(p: &Prim, row: f32, x: u32) -> f32 {
 /// A depth comparison known at compile time, so the per-sample loops carry
 /// no branch on the mode (see [`with_depth_test!`]).
 pub(crate) trait DepthFn {
-    /// Which bound of a block's stored depths decides that no fragment
-    /// can pass ([`BlockBounds`]).
-    const BOUND: Bound;
     fn passes(depth: f32, stored: f32) -> bool;
     /// [`passes`](Self::passes) on four lanes (the same IEEE comparison).
     fn passes4(depth: Vec4, stored: Vec4) -> BVec4A;
 }
 
 macro_rules! depth_fns {
-    ($($name:ident => $op:tt $cmp:ident $bound:ident),*) => {$(
+    ($($name:ident => $op:tt $cmp:ident),*) => {$(
         pub(crate) struct $name;
         impl DepthFn for $name {
-            const BOUND: Bound = Bound::$bound;
             #[inline(always)]
             fn passes(depth: f32, stored: f32) -> bool {
                 depth $op stored
@@ -197,16 +193,15 @@ macro_rules! depth_fns {
     )*};
 }
 depth_fns!(
-    DepthLess => < cmplt Upper,
-    DepthLessEqual => <= cmple Upper,
-    DepthGreater => > cmpgt Lower,
-    DepthGreaterEqual => >= cmpge Lower
+    DepthLess => < cmplt,
+    DepthLessEqual => <= cmple,
+    DepthGreater => > cmpgt,
+    DepthGreaterEqual => >= cmpge
 );
 
 /// `DepthTest::Always`.
 pub(crate) struct DepthAlways;
 impl DepthFn for DepthAlways {
-    const BOUND: Bound = Bound::None;
     #[inline(always)]
     fn passes(_depth: f32, _stored: f32) -> bool {
         true
@@ -263,127 +258,6 @@ pub(crate) use with_depth_test;
 
 /// Side of the square blocks tested for trivial accept / reject.
 const BLOCK: u32 = 8;
-
-/// The 8×8 blocks of a tile.
-pub(crate) const TILE_BLOCKS: usize = TILE_PIXELS / (BLOCK * BLOCK) as usize;
-
-/// Which side of a block's stored depths [`BlockBounds`] keeps, by depth
-/// test: `Upper` for `Less` / `LessEqual` (a fragment behind every stored
-/// depth fails), `Lower` for `Greater` / `GreaterEqual`, `None` where a
-/// write can move the stored depth either way (`Always`).
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Bound {
-    Upper,
-    Lower,
-    None,
-}
-
-/// Per 8×8 block of a tile, a bound on every depth stored in it (`f64`, so
-/// that no rounding of the bound itself has to be argued): under
-/// [`Bound::Upper`] no stored depth is greater, under [`Bound::Lower`] none
-/// is smaller. A large primitive whose depth over a whole block is strictly
-/// beyond the bound fails the test at every sample of it, so the block is
-/// skipped before any coverage or depth work (the back faces of a closed
-/// mesh drawn after its front faces, hidden surfaces drawn after the ones in
-/// front). The output is the same: a skipped block has no passing sample,
-/// so no fragment, depth write or rank changes. The bound starts at the
-/// clear depth; every passing write moves a stored depth towards the bound's
-/// inside (`z < stored`), so it stays valid, and where a primitive covered a
-/// whole block and every fragment that passed was kept, each stored depth
-/// is at most that primitive's greatest depth over the block (it passed and
-/// was stored, or it failed against one no greater), which tightens it.
-/// Only [`Rasterizer::draw`](crate::Rasterizer::draw) keeps bounds; with a
-/// non-finite clear depth they are off.
-pub(crate) struct BlockBounds {
-    pub bound: [f64; TILE_BLOCKS],
-    #[cfg(test)]
-    pub variant: BoundsVariant,
-}
-
-/// Relative bound on the rounding of the `f32` depth formula of
-/// [`depth_at_row`] / [`depth_in_row`] (`row8`): five roundings, so at most
-/// about `4·2^-24` of `|z0| + |dzdy·Δy| + |dzdx·Δx|`; four times that.
-const DEPTH_ROUNDING: f64 = 16.0 / (1u64 << 24) as f64;
-/// Absolute slack for subnormal results (each rounds by at most 2^-150).
-const DEPTH_TINY: f64 = 1.0 / (1u128 << 120) as f64;
-
-/// Test builds' variants of [`BlockBounds`] (`Rasterizer::with_bounds`):
-/// the deliberately wrong ones `tests::bounds` must catch, and none at all.
-#[cfg(test)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum BoundsVariant {
-    /// As documented.
-    Sound,
-    /// Tightened with a block's nearest depth instead of its farthest.
-    NearestTightens,
-    /// No rounding margin, and a block skipped on equality too.
-    NoMargin,
-    /// No bounds.
-    Off,
-}
-
-/// The depth plane of a primitive in `f64`, for [`BlockBounds`]: the range
-/// of its depth over an 8×8 block, widened by the rounding of the `f32`
-/// formula at the samples of its box in the tile.
-struct DepthRange {
-    /// The plane at pixel (0, 0) and its slopes per pixel.
-    base: f64,
-    dzdx: f64,
-    dzdy: f64,
-    /// Added to the plane at a block's top-left pixel: its smallest and
-    /// greatest change over the block, minus / plus the rounding margin.
-    below: f64,
-    above: f64,
-    #[cfg(test)]
-    variant: BoundsVariant,
-}
-
-impl DepthRange {
-    /// `None` if the plane is not finite. `[x0, y0, x1, y1]`: the pixels
-    /// whose samples can be covered (the primitive's box in the tile).
-    #[inline(always)]
-    fn new(
-        p: &Prim,
-        [x0, y0, x1, y1]: [u32; 4],
-        #[cfg(test)] variant: BoundsVariant,
-    ) -> Option<DepthRange> {
-        if !(p.z0.is_finite() && p.dzdx.is_finite() && p.dzdy.is_finite()) {
-            return None;
-        }
-        let (z0, dzdx, dzdy) = (f64::from(p.z0), f64::from(p.dzdx), f64::from(p.dzdy));
-        // Vertex 0 in pixels, less the half pixel to the sample.
-        let vx = f64::from(p.x[0]) * (1.0 / 256.0) - 0.5;
-        let vy = f64::from(p.y[0]) * (1.0 / 256.0) - 0.5;
-        let reach = |a: u32, b: u32, v: f64| (f64::from(a) - v).abs().max((f64::from(b) - v).abs());
-        let size = z0.abs() + dzdx.abs() * reach(x0, x1, vx) + dzdy.abs() * reach(y0, y1, vy);
-        let margin = DEPTH_ROUNDING * size + DEPTH_TINY;
-        #[cfg(test)]
-        let margin = if variant == BoundsVariant::NoMargin {
-            0.0
-        } else {
-            margin
-        };
-        let (sx, sy) = (dzdx * f64::from(BLOCK - 1), dzdy * f64::from(BLOCK - 1));
-        Some(DepthRange {
-            base: z0 - dzdx * vx - dzdy * vy,
-            dzdx,
-            dzdy,
-            below: sx.min(0.0) + sy.min(0.0) - margin,
-            above: sx.max(0.0) + sy.max(0.0) + margin,
-            #[cfg(test)]
-            variant,
-        })
-    }
-
-    /// `(lo, hi)`: every depth the `f32` formula gives at a covered sample
-    /// of the 8×8 block with top-left pixel `(bx, by)` lies in `[lo, hi]`
-    /// before its clamp to `[0, 1]` (so `[lo.min(1), hi.max(0)]` after).
-    #[inline(always)]
-    fn block(&self, bx: u32, by: u32) -> (f64, f64) {
-        let v = self.base + self.dzdx * f64::from(bx) + self.dzdy * f64::from(by);
-        (v + self.below, v + self.above)
-    }
-}
 
 /// What [`raster_prim`] hands its fragments to.
 ///
@@ -503,7 +377,6 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
     depth: &mut [f32],
     depth_write: bool,
     mut ranked: Option<Ranked<'_>>,
-    bounds: Option<&mut BlockBounds>,
     mut on_pass: F,
 ) {
     // `rect` lies inside the viewport: the box clipped to it alone is the
@@ -552,83 +425,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
     // box are rejected by the exact edge tests (a sample outside the box is
     // outside the triangle), lanes beyond the target's right edge by
     // `inside`.
-    let bounds = if T::BOUND == Bound::None {
-        None
-    } else {
-        bounds
-    };
-    #[cfg(test)]
-    let bounds = bounds.filter(|b| b.variant != BoundsVariant::Off);
-    // Only primitives whose box in the tile is at least 16×16 pixels (a
-    // few blocks, each skipped block saving a block's worth of work) pay
-    // for the bounds: below that the set-up costs more than it saves.
-    // Two copies of the walk, so that the one without bounds carries none
-    // of their code (with one copy: 528-triangle sphere Gouraud 75 M
-    // instructions against 78 M, but the 80k one +0.5 % (Gouraud) and +2.8 %
-    // (flat)).
-    let large = (x1 - x0 + 1) * (y1 - y0 + 1) >= 256;
-    match bounds.filter(|_| large).and_then(|b| {
-        #[cfg(test)]
-        let plane = DepthRange::new(p, [x0, y0, x1, y1], b.variant);
-        #[cfg(not(test))]
-        let plane = DepthRange::new(p, [x0, y0, x1, y1]);
-        Some((&mut b.bound, plane?))
-    }) {
-        Some(bounds) => blocks::<T, F, true>(
-            p,
-            e,
-            rect,
-            [x0, y0, x1, y1],
-            depth,
-            depth_write,
-            ranked,
-            Some(bounds),
-            on_pass,
-        ),
-        None => blocks::<T, F, false>(
-            p,
-            e,
-            rect,
-            [x0, y0, x1, y1],
-            depth,
-            depth_write,
-            ranked,
-            None,
-            on_pass,
-        ),
-    }
-}
-
-/// The 8×8 block walk of [`raster_prim`]; `BOUNDED`: with [`BlockBounds`]
-/// (`bounds` is then `Some`).
-#[inline(always)]
-fn blocks<T: DepthFn, F: Visit, const BOUNDED: bool>(
-    p: &Prim,
-    e: &Edges,
-    rect: &TileRect,
-    [x0, y0, x1, y1]: [u32; 4],
-    depth: &mut [f32],
-    depth_write: bool,
-    mut ranked: Option<Ranked<'_>>,
-    bounds: Option<(&mut [f64; TILE_BLOCKS], DepthRange)>,
-    mut on_pass: F,
-) {
     let lane_step = e.a.map(|a| a << SUBPIXEL_BITS);
-    let (mut bounds, plane) = match bounds {
-        Some((b, plane)) if BOUNDED => (Some(b), plane),
-        _ => (
-            None,
-            DepthRange {
-                base: 0.0,
-                dzdx: 0.0,
-                dzdy: 0.0,
-                below: 0.0,
-                above: 0.0,
-                #[cfg(test)]
-                variant: BoundsVariant::Off,
-            },
-        ),
-    };
     let mut lane_offsets = [[0i64; 8]; 3];
     for i in 0..3 {
         for k in 0..8 {
@@ -641,40 +438,6 @@ fn blocks<T: DepthFn, F: Visit, const BOUNDED: bool>(
         let mut bx = x0 - x0 % BLOCK;
         while bx <= x1 {
             let bxe = bx + BLOCK - 1;
-            // The whole block's depth range against its bound: strictly
-            // beyond it, no sample can pass (see [`BlockBounds`]).
-            let block_y = by - by % BLOCK;
-            let block = ((block_y - rect.y0) / BLOCK * (TILE_W / BLOCK) + (bx - rect.x0) / BLOCK)
-                as usize
-                % TILE_BLOCKS;
-            let range = match &bounds {
-                Some(bound) if BOUNDED => {
-                    let (lo, hi) = plane.block(bx, block_y);
-                    // The samples' range after their clamp to [0, 1].
-                    let (lo, hi) = (lo.min(1.0), hi.max(0.0));
-                    let b = bound[block];
-                    #[cfg(test)]
-                    if plane.variant == BoundsVariant::NoMargin
-                        && match T::BOUND {
-                            Bound::Upper => lo >= b,
-                            _ => hi <= b,
-                        }
-                    {
-                        bx += BLOCK;
-                        continue;
-                    }
-                    let hidden = match T::BOUND {
-                        Bound::Upper => lo > b,
-                        _ => hi < b,
-                    };
-                    if hidden {
-                        bx += BLOCK;
-                        continue;
-                    }
-                    (lo, hi)
-                }
-                _ => (0.0, 0.0),
-            };
             let corners = [
                 e.at_pixel(bx, by),
                 e.at_pixel(bxe, by),
@@ -714,10 +477,6 @@ fn blocks<T: DepthFn, F: Visit, const BOUNDED: bool>(
                 for i in 0..3 {
                     start[i] -= e.bias[i];
                 }
-                // Whether every sample of the block's 64 is covered and each
-                // one that passed was kept (then the bound tightens).
-                let mut whole =
-                    BOUNDED && accept && inside == 0xff && by == block_y && bye == by + BLOCK - 1;
                 for y in by..=bye {
                     let covered: u8 = if accept {
                         inside
@@ -738,7 +497,7 @@ fn blocks<T: DepthFn, F: Visit, const BOUNDED: bool>(
                         let row = ((y - rect.y0) * TILE_W + (bx - rect.x0)) as usize
                             & (TILE_PIXELS - 1)
                             & !7;
-                        let all_kept = row8::<T, F>(
+                        row8::<T, F>(
                             p,
                             covered,
                             bx,
@@ -751,31 +510,10 @@ fn blocks<T: DepthFn, F: Visit, const BOUNDED: bool>(
                             [0, 1, 2].map(|i| start[i] + e.bias[i]),
                             lane_step,
                         );
-                        if BOUNDED {
-                            whole &= all_kept;
-                        }
                     }
                     for i in 0..3 {
                         start[i] += e.b[i] << SUBPIXEL_BITS;
                     }
-                }
-                if BOUNDED
-                    && let Some(bound) = &mut bounds
-                    && whole
-                    && depth_write
-                {
-                    let (lo, hi) = range;
-                    #[cfg(test)]
-                    let (lo, hi) = if plane.variant == BoundsVariant::NearestTightens {
-                        (hi, lo)
-                    } else {
-                        (lo, hi)
-                    };
-                    let b = &mut bound[block];
-                    *b = match T::BOUND {
-                        Bound::Upper => b.min(hi),
-                        _ => b.max(lo),
-                    };
                 }
             }
             bx += BLOCK;
@@ -798,7 +536,7 @@ fn row8<T: DepthFn, F: Visit>(
     on_pass: &mut F,
     edges0: [i64; 3],
     lane_step: [i64; 3],
-) -> bool {
+) {
     let row_depth = depth_at_row(p, y);
     let px0 = ((x as i32) << SUBPIXEL_BITS) + FIXED_HALF - p.x[0];
     let mut z = [0.0f32; 8];
@@ -830,7 +568,7 @@ fn row8<T: DepthFn, F: Visit>(
     }
     let mask = (lo.bitmask() | hi.bitmask() << 4) as u8 & covered;
     if mask == 0 {
-        return true;
+        return;
     }
     let kept = on_pass.row(&RowSamples {
         idx: row,
@@ -864,7 +602,6 @@ fn row8<T: DepthFn, F: Visit>(
             }
         }
     }
-    kept == mask
 }
 
 /// The tile's submission ranks, for drawing its primitives out of

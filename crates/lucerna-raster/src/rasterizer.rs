@@ -7,11 +7,9 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 
 use crate::buffer::Buffer2d;
-#[cfg(test)]
-use crate::raster::BoundsVariant;
 use crate::raster::{
-    BlockBounds, EdgeRule, Edges, Ranked, RowSamples, TILE_BLOCKS, TILE_PIXELS, TileRect, Visit,
-    Weights, front_facing, lane_count, raster_prim, with_depth_test,
+    EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit, Weights, front_facing,
+    lane_count, raster_prim, with_depth_test,
 };
 use crate::setup::{
     CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
@@ -31,8 +29,6 @@ const NO_WINNER: u32 = u32::MAX;
 pub struct Rasterizer {
     config: RasterConfig,
     rule: EdgeRule,
-    #[cfg(test)]
-    bounds: BoundsVariant,
     cache: Mutex<Cache>,
 }
 
@@ -48,8 +44,6 @@ impl Clone for Rasterizer {
         Rasterizer {
             config: self.config,
             rule: self.rule,
-            #[cfg(test)]
-            bounds: self.bounds,
             cache: Mutex::default(),
         }
     }
@@ -313,8 +307,6 @@ impl Rasterizer {
         Rasterizer {
             config,
             rule: EdgeRule::TopLeft,
-            #[cfg(test)]
-            bounds: BoundsVariant::Sound,
             cache: Mutex::default(),
         }
     }
@@ -328,13 +320,6 @@ impl Rasterizer {
     #[cfg(test)]
     pub(crate) fn with_rule(mut self, rule: EdgeRule) -> Rasterizer {
         self.rule = rule;
-        self
-    }
-
-    /// Test builds: draws with another [`BlockBounds`] variant.
-    #[cfg(test)]
-    pub(crate) fn with_bounds(mut self, variant: BoundsVariant) -> Rasterizer {
-        self.bounds = variant;
         self
     }
 
@@ -446,15 +431,8 @@ impl Rasterizer {
             .into_par_iter()
             .enumerate()
             .map_init(
-                || {
-                    let bounds = BlockBounds {
-                        bound: [f64::from(clear_depth); TILE_BLOCKS],
-                        #[cfg(test)]
-                        variant: self.bounds,
-                    };
-                    (vec![clear_depth; TILE_PIXELS], Vec::new(), bounds)
-                },
-                |(depth, ranks, bounds), (t, mut rows)| {
+                || (vec![clear_depth; TILE_PIXELS], Vec::new()),
+                |(depth, ranks), (t, mut rows)| {
                     // Colour is written straight into the target's rows (no
                     // tile-local copy to store back); depth stays tile-local.
                     for row in rows.iter_mut() {
@@ -464,7 +442,6 @@ impl Rasterizer {
                         return 0;
                     }
                     depth.fill(clear_depth);
-                    bounds.bound.fill(f64::from(clear_depth));
                     self.shade_tile(
                         &built.chunks,
                         t,
@@ -475,7 +452,6 @@ impl Rasterizer {
                         &mut rows,
                         depth,
                         Some(ranks),
-                        clear_depth.is_finite().then_some(bounds),
                     )
                 },
             )
@@ -528,7 +504,6 @@ impl Rasterizer {
                         &mut colour_rows,
                         depth,
                         None,
-                        None,
                     );
                     store_tile(&mut depth_rows, depth);
                     n
@@ -575,7 +550,7 @@ impl Rasterizer {
                     // The depth test is dispatched once per tile, not per primitive.
                     with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |_, _, _, p| {
                         let e = Edges::new(p, self.rule);
-                        raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, None, None, KeepAll);
+                        raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll);
                     }));
                     store_tile(&mut rows, tile);
                 },
@@ -605,7 +580,6 @@ impl Rasterizer {
         colour: &mut [&mut [P]],
         depth: &mut [f32],
         ranks: Option<&mut Vec<f32>>,
-        mut bounds: Option<&mut BlockBounds>,
     ) -> u64 {
         let cfg = &self.config;
         let rect = tile_rect(vp, t);
@@ -663,7 +637,6 @@ impl Rasterizer {
                     depth,
                     cfg.depth_write,
                     ranked,
-                    bounds.as_deref_mut(),
                     &mut visit,
                 ));
             }};
@@ -778,7 +751,6 @@ impl Rasterizer {
                             self.rule,
                             depth,
                             cfg.depth_write,
-                            None,
                             None,
                             &mut visit,
                         ));

@@ -1,6 +1,5 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
-mod bounds;
 mod depth;
 mod edges;
 mod outcode;
