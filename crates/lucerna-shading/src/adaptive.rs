@@ -10,7 +10,12 @@
 //!    ([`ShadeContext::lit_vertices`]: a pass over all vertices costs less
 //!    than lighting the visible ones one at a time on first use).
 //! 3. The draw, by one of three [`Route`]s chosen per frame from the
-//!    triangles' mean projected size: every pixel takes its triangle's
+//!    triangles' mean projected size and, where that allows a split or a
+//!    deferred draw, from a sampled estimate of what it would save
+//!    ([`FrameEstimate`]: one triangle in [`ESTIMATE_STRIDE`], the share
+//!    of the front-facing area decided flat or Gouraud and the size of the
+//!    triangles lit per pixel; a frame that would not gain is drawn by
+//!    Phong's own resolve): every pixel takes its triangle's
 //!    flat colour (the mean of its vertex colours), its interpolated vertex
 //!    colours or per-pixel lighting, the same pixels by every route.
 //!    - [`Route::Deferred`]: a visibility pass, then the first visible
@@ -21,7 +26,8 @@
 //!      on-screen triangles decided first, the flat ones drawn forward at
 //!      flat's price, then the others forward, each fragment shaded by its
 //!      triangle's decision, with no visibility pass and no resolve.
-//!    - [`Route::AllPhong`] (tiny triangles): Phong's own resolve.
+//!    - [`Route::AllPhong`] (tiny triangles, or too little to save):
+//!      Phong's own resolve.
 //!
 //!    A decision is a pure function of the triangle, so the frame is
 //!    bit-identical for any thread count.
@@ -188,15 +194,28 @@ impl<S: PixelSink> Resolve<S::Pixel> for AllPhong<'_, '_, '_, S> {
     #[inline(always)]
     fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
         let two_sided = self.phong.context.two_sided;
-        let back = |k: usize| two_sided && row.front_facing & (1 << k) == 0;
-        if row.one_triangle {
-            if row.mask != 0 {
-                let k = row.mask.trailing_zeros() as usize;
-                self.mark(row.triangle[k], back(k));
+        if row.mask != 0 && !two_sided {
+            // Every lane holds a covered lane's triangle (uncovered lanes
+            // copy one), so marking each lane's triangle where it changes
+            // marks exactly the covered ones, with no mask test per lane.
+            self.mark(row.triangle[0], false);
+            if !row.one_triangle {
+                for k in 1..ROW_LANES {
+                    if row.triangle[k] != row.triangle[k - 1] {
+                        self.mark(row.triangle[k], false);
+                    }
+                }
             }
-        } else {
-            for k in (0..ROW_LANES).filter(|&k| row.mask & (1 << k) != 0) {
-                self.mark(row.triangle[k], back(k));
+        } else if row.mask != 0 {
+            // Back faces are not marked: once per run of covered lanes on
+            // one triangle (one facing).
+            let mut previous = None;
+            for k in 0..ROW_LANES {
+                let triangle = row.triangle[k];
+                if row.mask & (1 << k) != 0 && previous != Some(triangle) {
+                    previous = Some(triangle);
+                    self.mark(triangle, row.front_facing & (1 << k) == 0);
+                }
             }
         }
         self.phong.resolve_row(x, y, row, out);
@@ -429,6 +448,94 @@ impl Lobe {
     }
 }
 
+/// [`ShadeContext::estimate`] samples one triangle in this many.
+const ESTIMATE_STRIDE: usize = 8;
+
+/// A frame that the triangle size sends to [`Route::Split`] is split when
+/// at least this share of its sampled front-facing area is decided flat or
+/// Gouraud, or when its per-pixel-lit triangles are large
+/// ([`LARGE_PHONG_PIXELS`]); otherwise it is drawn by Phong's own resolve
+/// ([`Route::AllPhong`]). Set by measurement (cachegrind instructions per
+/// frame at the chart's 512², one thread, each route against Phong): the
+/// taxi (share 0.34: 37 against Phong's 38 M) and the lat-long spheres
+/// N = 24 … 48 (0.87–0.89; N = 32: 77 against 91 M) gain by splitting; the
+/// chart's torus (0.19, its per-pixel triangles about 120 pixels, concave:
+/// overdrawn front faces are shaded) loses 17 % split (81 against 69 M) and
+/// 9 % deferred.
+const SPLIT_MIN_SAVED_SHARE: f64 = 0.3;
+
+/// See [`SPLIT_MIN_SAVED_SHARE`]: per-pixel-lit triangles of at least this
+/// many target pixels on average are drawn forward at about Phong's price
+/// (few partial rows, no per-fragment path), so a split frame of them
+/// still gains from its flat ones (lat-long N = 8, 12, 16: shares 0.17 to
+/// 0.23, 7, 4 and 3 % fewer instructions than Phong).
+const LARGE_PHONG_PIXELS: f64 = 256.0;
+
+/// A frame that the triangle size sends to [`Route::Deferred`] is drawn
+/// deferred when at least this share of its sampled front-facing area is
+/// decided flat or Gouraud, else by Phong's own resolve: the per-row
+/// decision reads, the vertex pass and the decisions cost about what the
+/// saved lighting gives back (lat-long N = 64, share 0.88: 2 % fewer
+/// instructions than Phong; icosphere level 5, 0.84: 1 % more; the teapot,
+/// 0.52, mostly small triangles: 10 % more).
+const DEFERRED_MIN_SAVED_SHARE: f64 = 0.6;
+
+/// A frame's sampled shares ([`ShadeContext::estimate`]), for the route.
+#[derive(Clone, Debug)]
+struct FrameEstimate {
+    /// Projected target pixels of the sampled front-facing on-screen
+    /// triangles, by what lights them: flat, Gouraud, per pixel (decided
+    /// Phong, or too small to decide).
+    area: [f64; 3],
+    /// How many sampled triangles were lit per pixel.
+    phong_triangles: u32,
+    /// The sampled triangles that were decided, with their decisions.
+    decided: Vec<(u32, Decision)>,
+}
+
+impl FrameEstimate {
+    /// The share of the sampled area decided flat or Gouraud (0 when
+    /// nothing was sampled).
+    fn saved_share(&self) -> f64 {
+        let total: f64 = self.area.iter().sum();
+        if total > 0.0 {
+            (self.area[0] + self.area[1]) / total
+        } else {
+            0.0
+        }
+    }
+
+    /// The mean projected area of the sampled triangles lit per pixel
+    /// (infinite when there are none).
+    fn mean_phong_pixels(&self) -> f64 {
+        if self.phong_triangles == 0 {
+            f64::INFINITY
+        } else {
+            self.area[Decision::Phong as usize] / f64::from(self.phong_triangles)
+        }
+    }
+
+    /// The route for a frame whose triangle size gives `by_size` (not
+    /// [`Route::AllPhong`]): `by_size` where it saves enough
+    /// ([`SPLIT_MIN_SAVED_SHARE`], [`LARGE_PHONG_PIXELS`],
+    /// [`DEFERRED_MIN_SAVED_SHARE`]), else Phong's own resolve.
+    fn route(&self, by_size: Route) -> Route {
+        #[cfg(test)]
+        if FORCED_ROUTE.with(std::cell::Cell::get).is_some() {
+            return by_size;
+        }
+        let share = self.saved_share();
+        let pays = match by_size {
+            Route::Split => {
+                share >= SPLIT_MIN_SAVED_SHARE || self.mean_phong_pixels() >= LARGE_PHONG_PIXELS
+            }
+            Route::Deferred => share >= DEFERRED_MIN_SAVED_SHARE,
+            Route::AllPhong => true,
+        };
+        if pays { by_size } else { Route::AllPhong }
+    }
+}
+
 /// What every decision of one frame shares.
 struct FrameBudget<'v> {
     /// The lit vertices (front side, reaching lights, clamped): Gouraud's
@@ -471,21 +578,15 @@ impl ShadeContext<'_, '_> {
             encoding: self.encoding,
         };
         let pixels = target.width() as usize * target.height() as usize;
-        // The whole-frame short cut lights no vertex.
-        let vertex_colors =
-            if Route::of_frame(g.triangles.len(), pixels, self.two_sided) == Route::AllPhong {
-                Vec::new()
-            } else {
-                context.lit_vertices()
-            };
         let tuning = tuning();
-        let budget = FrameBudget {
-            vertex_colors: &vertex_colors,
-            lobes: g
-                .materials
-                .iter()
-                .map(|m| Lobe::new(m, self.specular, tuning.lobe_fraction))
-                .collect(),
+        let lobes: Vec<Lobe> = g
+            .materials
+            .iter()
+            .map(|m| Lobe::new(m, self.specular, tuning.lobe_fraction))
+            .collect();
+        let budget_with = |vertex_colors| FrameBudget {
+            vertex_colors,
+            lobes: lobes.clone(),
             sampled_codes: tuning.sampled_share * self.tolerance_codes,
             skipped_linear: reaching.skipped_linear,
             half_size: glam::Vec2::new(target.width() as f32, target.height() as f32) * 0.5,
@@ -494,6 +595,40 @@ impl ShadeContext<'_, '_> {
         let decisions: Vec<AtomicU8> = (0..g.triangles.len())
             .map(|_| AtomicU8::new(UNDECIDED))
             .collect();
+        let by_size = Route::of_frame(g.triangles.len(), pixels, self.two_sided);
+        let (route, sampled) = if by_size == Route::AllPhong {
+            (Route::AllPhong, Vec::new())
+        } else {
+            let counter_clockwise = rasterizer.config().front_face == FrontFace::CounterClockwise;
+            let estimate = context.estimate(&budget_with(&[]), counter_clockwise);
+            (estimate.route(by_size), estimate.decided)
+        };
+        // The whole-frame short cut lights no vertex.
+        let vertex_colors = if route == Route::AllPhong {
+            Vec::new()
+        } else {
+            // The estimate's decisions are the frame's (a decision is a pure
+            // function of the triangle): kept, not made twice, where the
+            // route counts the triangles it shades (the split; the deferred
+            // route counts those it decides, and a sampled triangle may be
+            // hidden).
+            let sampled = if route == Route::Split {
+                sampled
+            } else {
+                Vec::new()
+            };
+            #[cfg(test)]
+            let sampled = if KEEP_ESTIMATE.with(std::cell::Cell::get) {
+                sampled
+            } else {
+                Vec::new()
+            };
+            for &(t, decision) in &sampled {
+                decisions[t as usize].store(decision.code(), Ordering::Relaxed);
+            }
+            context.lit_vertices()
+        };
+        let budget = budget_with(&vertex_colors);
         timings.shade_ms += ms_since(start);
         let start = Instant::now();
         let phong = PhongResolve {
@@ -508,7 +643,7 @@ impl ShadeContext<'_, '_> {
         };
         // The split route decides before the draw: it counts the triangles
         // it shades (the others count those they decide, on first sight).
-        let shown = match Route::of_frame(g.triangles.len(), pixels, self.two_sided) {
+        let shown = match route {
             Route::AllPhong => {
                 let resolve = AllPhong {
                     phong,
@@ -536,6 +671,58 @@ impl ShadeContext<'_, '_> {
         }
         *adaptive_counts = Some(counts);
         timings.raster_ms += ms_since(start);
+    }
+
+    /// [`FrameEstimate`] of this frame: every [`ESTIMATE_STRIDE`]-th
+    /// triangle, if it faces the viewer (`counter_clockwise`: the
+    /// rasterizer's front face) and is on screen, by its projected area in
+    /// target pixels (at most the target's) and its decision (made here,
+    /// with its vertices lit by [`lit`](Self::lit), Gouraud's colours bit
+    /// for bit; a triangle too small to decide counts as lit per pixel).
+    /// Sequential and in triangle order, so the estimate, and the route it
+    /// picks, do not depend on the thread count.
+    fn estimate(&self, budget: &FrameBudget<'_>, counter_clockwise: bool) -> FrameEstimate {
+        let g = self.geometry;
+        let target_pixels = 4.0 * budget.half_size.x * budget.half_size.y;
+        let mut estimate = FrameEstimate {
+            area: [0.0; 3],
+            phong_triangles: 0,
+            decided: Vec::new(),
+        };
+        for t in (0..g.triangles.len()).step_by(ESTIMATE_STRIDE) {
+            let triangle = g.triangles[t];
+            let clip = triangle.map(|i| g.clip[i as usize]);
+            if clip.iter().any(|c| c.w <= 0.0)
+                || off_screen(clip)
+                || !faces(clip, counter_clockwise)
+            {
+                continue;
+            }
+            let area = projected_pixels(clip, budget.half_size).min(target_pixels);
+            let decision = if area < SMALL_TRIANGLE_PIXELS {
+                Decision::Phong
+            } else {
+                let material = g.material_of_triangle(t as u32);
+                #[cfg(test)]
+                let flip = if BROKEN_ESTIMATE.with(std::cell::Cell::get) {
+                    -1.0
+                } else {
+                    1.0
+                };
+                #[cfg(not(test))]
+                let flip = 1.0;
+                let vertex = triangle.map(|i| {
+                    let i = i as usize;
+                    self.lit(material, g.world_position[i], flip * g.world_normal[i])
+                });
+                let decision = self.decide_with(t as u32, budget, vertex);
+                estimate.decided.push((t as u32, decision));
+                decision
+            };
+            estimate.area[decision as usize] += f64::from(area);
+            estimate.phong_triangles += u32::from(decision == Decision::Phong);
+        }
+        estimate
     }
 
     /// Every vertex lit once with its object's material (front side,
@@ -639,6 +826,14 @@ impl ShadeContext<'_, '_> {
     ///
     /// [`Method::Adaptive`]: crate::Method::Adaptive
     fn decide(&self, triangle: u32, budget: &FrameBudget<'_>) -> Decision {
+        let [a, b, c] = self.geometry.triangles[triangle as usize].map(|i| i as usize);
+        let colors = budget.vertex_colors;
+        self.decide_with(triangle, budget, [colors[a], colors[b], colors[c]])
+    }
+
+    /// [`decide`](Self::decide) with the triangle's lit vertex colours
+    /// `vertex` given (Gouraud's, bit for bit).
+    fn decide_with(&self, triangle: u32, budget: &FrameBudget<'_>, vertex: [Vec3; 3]) -> Decision {
         /// Barycentric weights of the edge midpoints and the centroid.
         const INTERIOR: [Vec3; 4] = [
             Vec3::new(0.5, 0.5, 0.0),
@@ -661,13 +856,6 @@ impl ShadeContext<'_, '_> {
             g.world_position[c],
         ];
         let normal = [g.world_normal[a], g.world_normal[b], g.world_normal[c]];
-        // Gouraud's vertex colours, bit for bit: a triangle's material is
-        // its vertices' object's material.
-        let vertex = [
-            budget.vertex_colors[a],
-            budget.vertex_colors[b],
-            budget.vertex_colors[c],
-        ];
         let lobe = budget.lobes[material_index(g.materials.as_slice(), material)];
         if let Some(decision) =
             self.decide_from_vertices(material, &lobe, position, normal, vertex, budget)
@@ -1436,6 +1624,12 @@ impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
 }
 
 impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
+    /// Neither a decision nor lighting reads the depth.
+    #[inline(always)]
+    fn reads_depth(&self) -> bool {
+        false
+    }
+
     #[inline(always)]
     fn resolve(&self, _x: u32, _y: u32, visible: &Visible) -> S::Pixel {
         let color = self
@@ -1579,13 +1773,16 @@ impl<S: PixelSink> Resolve<S::Pixel> for AdaptiveResolve<'_, '_, '_, '_, S> {
 }
 
 /// How [`ShadeContext::draw_adaptive`] draws a frame: a closed set, chosen
-/// per frame from the triangles' mean projected size ([`Route::of_frame`]).
+/// per frame from the triangles' mean projected size ([`Route::of_frame`])
+/// and a sampled estimate of what the route saves ([`FrameEstimate`]).
 /// Every route gives each visible pixel the colour of its triangle's
 /// decision (the same pixels: tested route against route).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Route {
     /// Triangles so small that nearly all would be lit per pixel without a
-    /// decision ([`all_small`]): Phong's own resolve ([`AllPhong`]).
+    /// decision ([`all_small`]), or a frame whose sampled estimate says
+    /// that the other route would not gain ([`FrameEstimate::route`]):
+    /// Phong's own resolve ([`AllPhong`]).
     AllPhong,
     /// A visibility pass, then [`AdaptiveResolve`] once per visible pixel.
     Deferred,
@@ -1619,6 +1816,19 @@ thread_local! {
     /// route is chosen on the thread that calls `render`).
     pub(crate) static FORCED_ROUTE: std::cell::Cell<Option<Route>> =
         const { std::cell::Cell::new(None) };
+}
+
+#[cfg(test)]
+thread_local! {
+    /// The tests' switch on this thread: whether the estimate's decisions
+    /// are kept for the draw (`true`, as outside the tests) or the draw
+    /// decides every triangle afresh.
+    pub(crate) static KEEP_ESTIMATE: std::cell::Cell<bool> =
+        const { std::cell::Cell::new(true) };
+    /// The tests' deliberately broken estimate on this thread: its
+    /// triangles' vertices lit with the normal reversed.
+    pub(crate) static BROKEN_ESTIMATE: std::cell::Cell<bool> =
+        const { std::cell::Cell::new(false) };
 }
 
 #[cfg(test)]
@@ -1857,6 +2067,21 @@ fn off_screen(clip: [Vec4; 3]) -> bool {
     all(|c| c.x > c.w) || all(|c| c.x < -c.w) || all(|c| c.y > c.w) || all(|c| c.y < -c.w)
 }
 
+/// Whether the triangle with clip positions `clip` (all with w > 0) faces
+/// the viewer: its NDC area's sign, counter-clockwise or clockwise front
+/// faces (a float twin of the rasterizer's fixed-point test, which may
+/// disagree on a triangle seen edge-on).
+#[inline(always)]
+fn faces(clip: [Vec4; 3], counter_clockwise: bool) -> bool {
+    let [p, q, r] = clip.map(|c| glam::Vec2::new(c.x, c.y) / c.w);
+    let area = (q - p).perp_dot(r - p);
+    if counter_clockwise {
+        area > 0.0
+    } else {
+        area < 0.0
+    }
+}
+
 impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
     /// [`Route::Split`]: decides every front-facing on-screen triangle
     /// before the draw (in parallel; a decision is a pure function of the
@@ -1889,14 +2114,7 @@ impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
                 if clip.iter().any(|c| c.w <= 0.0) || off_screen(clip) {
                     return Pass::Rest;
                 }
-                let [p, q, r] = clip.map(|c| glam::Vec2::new(c.x, c.y) / c.w);
-                let area = (q - p).perp_dot(r - p);
-                let front = if counter_clockwise {
-                    area > 0.0
-                } else {
-                    area < 0.0
-                };
-                if !front {
+                if !faces(clip, counter_clockwise) {
                     Pass::Rest
                 } else if self.decision(t as u32) == Decision::Flat {
                     Pass::Flat
@@ -2939,5 +3157,143 @@ mod tests {
             assert_eq!(Route::of_frame(4_000, pixels, two_sided), large);
             assert_eq!(Route::of_frame(1, pixels, two_sided), large);
         }
+    }
+
+    /// The estimate's decisions, kept for the split, are the draw's own:
+    /// every route scene (two-sided ones deferred) gives the same bytes with the
+    /// estimate's decisions kept as with every triangle decided afresh
+    /// (its vertices lit by `lit`, the draw's by `lit_x4`: the same bits).
+    /// The negative control: an estimate that lights its vertices with the
+    /// normal reversed changes pixels, so the comparison can fail.
+    #[test]
+    fn the_estimates_decisions_are_the_draws() {
+        let mut broken_differ = 0;
+        let route = Route::Split;
+        for (name, scene, two_sided, cull) in route_scenes() {
+            let output = (crate::Encoding::Srgb, 1);
+            let frame = |keep: bool, broken: bool| {
+                KEEP_ESTIMATE.with(|k| k.set(keep));
+                BROKEN_ESTIMATE.with(|b| b.set(broken));
+                let frame = by_route(&scene, two_sided, cull, route, false, output);
+                KEEP_ESTIMATE.with(|k| k.set(true));
+                BROKEN_ESTIMATE.with(|b| b.set(false));
+                frame
+            };
+            let afresh = frame(false, false);
+            let kept = frame(true, false);
+            assert_eq!(
+                differing_pixels(&afresh, &kept),
+                0,
+                "{name}: the estimate's decisions differ"
+            );
+            assert_eq!(afresh.adaptive_counts, kept.adaptive_counts, "{name}");
+            broken_differ += differing_pixels(&afresh, &frame(true, true));
+        }
+        assert!(
+            broken_differ > 100,
+            "the broken estimate differs on {broken_differ}"
+        );
+    }
+
+    /// [`FrameEstimate::route`]: a size route is kept where enough is
+    /// decided flat or Gouraud (or, split, where the per-pixel triangles are
+    /// large), else the frame goes to Phong's own resolve.
+    #[test]
+    fn the_route_follows_the_estimate() {
+        let estimate = |area: [f64; 3], phong_triangles: u32| FrameEstimate {
+            area,
+            phong_triangles,
+            decided: Vec::new(),
+        };
+        // The chart's torus at 512²: 19 % saved, 120-pixel Phong triangles.
+        let torus = estimate([3000.0, 0.0, 13000.0], 110);
+        assert_eq!(torus.route(Route::Split), Route::AllPhong);
+        // Lat-long N = 8: 17 % saved, but 1900-pixel Phong triangles.
+        let coarse = estimate([3800.0, 0.0, 19300.0], 10);
+        assert_eq!(coarse.route(Route::Split), Route::Split);
+        // Lat-long N = 32: 88 % saved.
+        let fine = estimate([4000.0, 16200.0, 2700.0], 60);
+        assert_eq!(fine.route(Route::Split), Route::Split);
+        assert_eq!(fine.route(Route::Deferred), Route::Deferred);
+        // The teapot: 52 % saved, deferred by size.
+        let teapot = estimate([2200.0, 3200.0, 4900.0], 300);
+        assert_eq!(teapot.route(Route::Deferred), Route::AllPhong);
+        // Nothing sampled (everything off screen or facing away).
+        let nothing = estimate([0.0; 3], 0);
+        assert_eq!(nothing.saved_share(), 0.0);
+        assert_eq!(nothing.route(Route::Deferred), Route::AllPhong);
+        assert_eq!(nothing.route(Route::Split), Route::Split);
+    }
+
+    /// A frame the estimate sends to Phong's own resolve is Phong's image,
+    /// and its counts are the triangles with a visible pixel, all Phong:
+    /// the chart's torus (the accuracy protocol's material, light and
+    /// camera: coarse, concave, a sharp highlight) at the chart's 512².
+    #[test]
+    fn a_frame_that_cannot_gain_is_phongs() {
+        use glam::Mat4;
+        use lucerna_mesh::shapes;
+        let albedo = Vec3::new(1.0, 0.55, 0.3);
+        let material = Material::new(
+            0.08 * albedo,
+            0.7 * albedo,
+            Vec3::splat(0.5),
+            60.0,
+            Vec3::ZERO,
+        )
+        .unwrap();
+        let light = Light::new(
+            LightKind::Point {
+                position: Vec3::new(2.5, 2.5, 3.0),
+                attenuation: Attenuation::new(1.0, 0.09, 0.032).unwrap(),
+            },
+            Vec3::ONE,
+            Vec3::splat(1.6),
+            Vec3::splat(1.6),
+        )
+        .unwrap();
+        let scene = crate::Scene {
+            objects: vec![crate::Object {
+                name: "torus".to_owned(),
+                mesh: shapes::torus(0.7, 0.3, 48, 24)
+                    .transformed(Mat4::from_rotation_y(0.5) * Mat4::from_rotation_x(1.0)),
+                material,
+                world_from_object: Mat4::IDENTITY,
+            }],
+            lights: vec![light],
+            camera: Some(crate::Camera {
+                eye: Vec3::new(0.0, 0.0, 3.5),
+                target: Vec3::ZERO,
+                up: Vec3::Y,
+                fov_y_degrees: 35.0,
+                near: 0.1,
+                far: 100.0,
+            }),
+        };
+        let render = |method| {
+            crate::render(
+                &scene,
+                &crate::RenderOptions {
+                    width: 512,
+                    height: 512,
+                    method,
+                    ..crate::RenderOptions::default()
+                },
+            )
+        };
+        let adaptive = render(crate::Method::Adaptive);
+        let phong = render(crate::Method::Phong);
+        assert_eq!(differing_pixels(&adaptive, &phong), 0);
+        let [flat, gouraud, lit] = adaptive.adaptive_counts.unwrap();
+        assert_eq!((flat, gouraud), (0, 0));
+        assert!(lit > 500, "{lit}");
+        // The negative control: forced to split, the same frame is not
+        // Phong's (its flat and Gouraud triangles show).
+        FORCED_ROUTE.with(|r| r.set(Some(Route::Split)));
+        let split = render(crate::Method::Adaptive);
+        FORCED_ROUTE.with(|r| r.set(None));
+        let counts = split.adaptive_counts.unwrap();
+        assert!(counts[0] + counts[1] > 100, "{counts:?}");
+        assert!(differing_pixels(&split, &phong) > 1000);
     }
 }
