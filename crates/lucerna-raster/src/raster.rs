@@ -671,10 +671,168 @@ fn visit_sample<T: DepthFn, F: Visit>(
     }
 }
 
+/// [`raster_prim`] for a caller that has not set up the primitive's
+/// [`Edges`] (depth-only and visibility passes): a box of at most 64
+/// samples of a primitive [`tiny_is_exact`] accepts is walked by [`tiny`],
+/// which needs none (the same samples and values as [`partial`]); anything
+/// else gets its edges and goes to [`raster_prim`].
+#[inline(always)]
+pub(crate) fn raster_prim_lazy<T: DepthFn, F: Visit>(
+    p: &Prim,
+    rect: &TileRect,
+    vp: &Viewport,
+    rule: EdgeRule,
+    depth: &mut [f32],
+    depth_write: bool,
+    mut ranked: Option<Ranked<'_>>,
+    mut on_pass: F,
+) {
+    // Test builds: the reference walks take their own paths.
+    #[cfg(test)]
+    let reference_rule = matches!(
+        rule,
+        EdgeRule::TopLeftPerSample | EdgeRule::I32FullEvaluation
+    );
+    #[cfg(not(test))]
+    let reference_rule = false;
+    if !reference_rule
+        && let Some(bounds @ [x0, y0, x1, y1]) = pixel_bounds_in(p, rect)
+        && (x1 - x0 + 1) * (y1 - y0 + 1) <= BLOCK * BLOCK
+        && tiny_is_exact(p, TINY_EXACT_AREA)
+    {
+        let mut visit = |x: u32, y: u32, row_depth: f32, row: usize, edges: [i64; 3]| {
+            visit_sample::<T, F>(
+                p,
+                rect,
+                depth,
+                depth_write,
+                ranked.as_mut(),
+                &mut on_pass,
+                x,
+                y,
+                row_depth,
+                row,
+                edges,
+            )
+        };
+        tiny(p, bounds, rect, rule, &mut visit);
+        return;
+    }
+    let e = Edges::new(p, rule);
+    raster_prim::<T, F>(p, &e, rect, vp, rule, depth, depth_write, ranked, on_pass);
+}
+
+/// The bound of [`tiny_is_exact`]: `W·H < 2^23` (sub-pixel units).
+pub(crate) const TINY_EXACT_AREA: u64 = 1 << 23;
+
+/// Whether [`tiny`] evaluates `p`'s edge functions exactly: with `W`, `H`
+/// the extents of its vertices (sub-pixels), every edge value at a sample
+/// inside its box is `u_s·v_t − u_t·v_s` for vertex offsets `|u| ≤ W`,
+/// `|v| ≤ H` from the sample, so each product and the value stay within
+/// `2·W·H`; below `2^24` all of them are integers an `f32` holds exactly
+/// (and so is every step, the difference of two such values). `limit`:
+/// [`TINY_EXACT_AREA`] (test builds also pass a wrong one).
+#[inline(always)]
+pub(crate) fn tiny_is_exact(p: &Prim, limit: u64) -> bool {
+    let w = p.x[0].max(p.x[1]).max(p.x[2]) - p.x[0].min(p.x[1]).min(p.x[2]);
+    let h = p.y[0].max(p.y[1]).max(p.y[2]) - p.y[0].min(p.y[1]).min(p.y[2]);
+    (w as u64) * (h as u64) < limit
+}
+
+/// [`partial`] for a primitive [`tiny_is_exact`] accepts, without the
+/// primitive's [`Edges`]: the three edge values as the lanes of one `Vec4`
+/// (exact integers, see there), set up from the vertices relative to the
+/// box's first sample, stepped by one add per sample and tested by one
+/// compare. The same samples, in the same order, with the same exact edge
+/// values as [`partial`] (tested: `tests::tiny`).
+#[inline(always)]
+pub(crate) fn tiny(
+    p: &Prim,
+    bounds: [u32; 4],
+    rect: &TileRect,
+    rule: EdgeRule,
+    visit: &mut impl FnMut(u32, u32, f32, usize, [i64; 3]),
+) {
+    tiny_with::<false>(p, bounds, rect, rule, visit);
+}
+
+/// Test builds: a deliberately broken [`tiny`] that sets its lanes up from
+/// the vertices' absolute positions (`E(0, 0) + a·x + b·y` in `f32`, far
+/// beyond `2^24`) instead of relative to the box's first sample.
+#[cfg(test)]
+pub(crate) fn tiny_absolute(
+    p: &Prim,
+    bounds: [u32; 4],
+    rect: &TileRect,
+    rule: EdgeRule,
+    visit: &mut impl FnMut(u32, u32, f32, usize, [i64; 3]),
+) {
+    tiny_with::<true>(p, bounds, rect, rule, visit);
+}
+
+#[inline(always)]
+fn tiny_with<const ABSOLUTE: bool>(
+    p: &Prim,
+    [x0, y0, x1, y1]: [u32; 4],
+    rect: &TileRect,
+    rule: EdgeRule,
+    visit: &mut impl FnMut(u32, u32, f32, usize, [i64; 3]),
+) {
+    let px = ((x0 as i32) << SUBPIXEL_BITS) + FIXED_HALF;
+    let py = ((y0 as i32) << SUBPIXEL_BITS) + FIXED_HALF;
+    let (ox, oy) = if ABSOLUTE { (0, 0) } else { (px, py) };
+    let u = [p.x[0] - ox, p.x[1] - ox, p.x[2] - ox];
+    let v = [p.y[0] - oy, p.y[1] - oy, p.y[2] - oy];
+    // Lane `i`: edge `i` (opposite vertex `i`) from vertex `s = i + 1` to
+    // `t = i + 2` (mod 3); the fourth lane stays 0 and always passes.
+    let lanes = |a: i32, b: i32, c: i32| Vec4::new(a as f32, b as f32, c as f32, 0.0);
+    let (us, ut) = (lanes(u[1], u[2], u[0]), lanes(u[2], u[0], u[1]));
+    let (vs, vt) = (lanes(v[1], v[2], v[0]), lanes(v[2], v[0], v[1]));
+    // `E_i = a_i (x − s_x) + b_i (y − s_y)` with `a_i = s_y − t_y`,
+    // `b_i = t_x − s_x`, at the first sample.
+    let mut start = us * vt - ut * vs;
+    let (a, b) = (vs - vt, ut - us);
+    let (step_x, step_y) = (a * FIXED_ONE as f32, b * FIXED_ONE as f32);
+    if ABSOLUTE {
+        start += a * px as f32 + b * py as f32;
+    }
+    // The edge rule's bias as the smallest passing value (values are
+    // integers: `E − bias ≥ 0` is `E ≥ bias`).
+    let top_left = a.cmpgt(Vec4::ZERO) | (a.cmpeq(Vec4::ZERO) & b.cmpgt(Vec4::ZERO));
+    let not_top_left = Vec4::select(top_left, Vec4::ZERO, Vec4::new(1.0, 1.0, 1.0, 0.0));
+    let bias = match rule {
+        EdgeRule::TopLeft => not_top_left,
+        #[cfg(test)]
+        EdgeRule::Inclusive => Vec4::ZERO,
+        #[cfg(test)]
+        EdgeRule::Strict => Vec4::new(1.0, 1.0, 1.0, 0.0),
+        #[cfg(test)]
+        EdgeRule::I32FullEvaluation | EdgeRule::TopLeftPerSample => not_top_left,
+    };
+    for y in y0..y1 + 1 {
+        let mut ev = start;
+        let row_depth = depth_at_row(p, y);
+        let row = ((y - rect.y0) * TILE_W) as usize;
+        for x in x0..x1 + 1 {
+            if ev.cmpge(bias).all() {
+                visit(
+                    x,
+                    y,
+                    row_depth,
+                    row,
+                    [ev.x as i64, ev.y as i64, ev.z as i64],
+                );
+            }
+            ev += step_x;
+        }
+        start += step_y;
+    }
+}
+
 /// Samples in `[x0, x1] × [y0, y1]` with per-sample edge tests (exact
 /// incremental integer stepping).
 #[inline(always)]
-fn partial(
+pub(crate) fn partial(
     e: &Edges,
     [x0, y0, x1, y1]: [u32; 4],
     p: &Prim,

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::buffer::Buffer2d;
 use crate::raster::{
     EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit, Weights, front_facing,
-    lane_count, raster_prim, with_depth_test,
+    lane_count, raster_prim, raster_prim_lazy, with_depth_test,
 };
 use crate::setup::{
     CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
@@ -549,8 +549,7 @@ impl Rasterizer {
                     let rect = tile_rect(&vp, t);
                     // The depth test is dispatched once per tile, not per primitive.
                     with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |_, _, _, p| {
-                        let e = Edges::new(p, self.rule);
-                        raster_prim::<T, _>(p, &e, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll);
+                        raster_prim_lazy::<T, _>(p, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll);
                     }));
                     store_tile(&mut rows, tile);
                 },
@@ -742,10 +741,8 @@ impl Rasterizer {
                             id: refs.len() as u32,
                             used: false,
                         };
-                        let e = Edges::new(p, self.rule);
-                        with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(
+                        with_depth_test!(cfg.depth_test, T => raster_prim_lazy::<T, _>(
                             p,
-                            &e,
                             &rect,
                             &vp,
                             self.rule,

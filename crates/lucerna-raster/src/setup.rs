@@ -211,6 +211,53 @@ impl PrimSink for PackedSink<'_> {
     }
 }
 
+/// Setup's sink in production: the chunk's records ([`PackedSink`]) and,
+/// per record, its bin word ([`Chunk::bins`]), computed while the primitive
+/// is still in registers, so that binning never reads the records back.
+pub(crate) struct ChunkSink<'a> {
+    /// The records.
+    pub records: PackedSink<'a>,
+    /// One bin word per record, in order.
+    pub bins: &'a mut Vec<u32>,
+    /// The tile ranges of the records that touch several tiles.
+    pub multi: &'a mut Vec<[u16; 4]>,
+    /// The target.
+    pub viewport: &'a Viewport,
+}
+
+impl PrimSink for ChunkSink<'_> {
+    #[inline(always)]
+    fn push(&mut self, p: Prim) {
+        self.bins.push(bin_word(&p, self.viewport, self.multi));
+        self.records.push(p);
+    }
+}
+
+/// [`Chunk::bins`]' word of `p`: its tile when its pixel box lies in one
+/// (most small primitives), else `BIN_MULTI | k` with its tile range pushed
+/// to `multi` as `multi[k]`, or `BIN_NONE` if it covers no pixel centre.
+#[inline(always)]
+pub(crate) fn bin_word(p: &Prim, vp: &Viewport, multi: &mut Vec<[u16; 4]>) -> u32 {
+    let Some([x0, y0, x1, y1]) = pixel_bounds(p, vp) else {
+        return BIN_NONE;
+    };
+    // One tile when both corners share their tile bits (tiles are powers
+    // of two); tile indices are below 2^31 (at most 2^28 tiles).
+    const { assert!(TILE_W.is_power_of_two() && TILE_H.is_power_of_two()) };
+    if (x0 ^ x1) < TILE_W && (y0 ^ y1) < TILE_H {
+        return (y0 / TILE_H) * vp.tiles_x + x0 / TILE_W;
+    }
+    // Tile range `[r0, r2) × [r1, r3)`.
+    let r = [
+        (x0 / TILE_W) as u16,
+        (y0 / TILE_H) as u16,
+        (x1 / TILE_W) as u16 + 1,
+        (y1 / TILE_H) as u16 + 1,
+    ];
+    multi.push(r);
+    BIN_MULTI | (multi.len() - 1) as u32
+}
+
 /// The target geometry, derived once per draw.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Viewport {
@@ -996,8 +1043,8 @@ pub(crate) struct Chunk {
     pub items: Vec<u32>,
     pub culled: u64,
     pub clipped: u64,
-    /// Binning scratch: per prim its tile (one-tile prims, the vast
-    /// majority of small ones), or `BIN_MULTI | k` for the tile range
+    /// Binning scratch, filled by setup ([`ChunkSink`]): per prim its tile
+    /// (one-tile prims, the vast majority of small ones), or `BIN_MULTI | k` for the tile range
     /// `multi[k]`, or `BIN_NONE`; the ranges `[x0, x1) × [y0, y1)` (as
     /// `[x0, y0, x1, y1]`) of the prims touching several tiles; fill cursors.
     bins: Vec<u32>,
@@ -1026,6 +1073,8 @@ pub(crate) fn build_chunk(
     chunk.prims.clear();
     chunk.big.clear();
     chunk.clips.clear();
+    chunk.bins.clear();
+    chunk.multi.clear();
     chunk.culled = 0;
     chunk.clipped = 0;
     let n = projected.len();
@@ -1035,9 +1084,14 @@ pub(crate) fn build_chunk(
             continue;
         }
         let id = (first_triangle + k) as u32;
-        let mut sink = PackedSink {
-            packed: &mut chunk.prims,
-            big: &mut chunk.big,
+        let mut sink = ChunkSink {
+            records: PackedSink {
+                packed: &mut chunk.prims,
+                big: &mut chunk.big,
+            },
+            bins: &mut chunk.bins,
+            multi: &mut chunk.multi,
+            viewport: &s.viewport,
         };
         match setup_triangle_into(s, id, tri, projected, position, &mut sink, &mut chunk.clips) {
             Outcome::Culled => chunk.culled += 1,
@@ -1053,13 +1107,23 @@ const BIN_MULTI: u32 = 1 << 31;
 /// [`Chunk::bins`] value of a prim that covers no pixel centre.
 const BIN_NONE: u32 = u32::MAX;
 
-/// Counting sort of a chunk's prims into tiles (stable: submission order).
+/// Counting sort of a chunk's prims into tiles (stable: submission order),
+/// from the bin words setup left in [`Chunk::bins`]. Consecutive primitives
+/// of a mesh mostly share a tile, so both passes work in runs of one tile,
+/// keeping the run's count (or fill cursor) in a register instead of a
+/// load-increment-store chain through memory per primitive.
 fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
+    bin_chunk_with(chunk, vp, true);
+}
+
+/// [`bin_chunk`]; `store_run_cursor: false` is a deliberately broken variant
+/// (test builds) that does not store a run's fill cursor back before a
+/// multi-tile primitive (which then overwrites the run's slots).
+#[inline(always)]
+fn bin_chunk_with(chunk: &mut Chunk, vp: &Viewport, store_run_cursor: bool) {
     let tiles = vp.tile_count();
     let tx = vp.tiles_x as usize;
     let Chunk {
-        prims,
-        big,
         offsets,
         items,
         bins,
@@ -1067,38 +1131,35 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
         cursor,
         ..
     } = chunk;
-    bins.clear();
-    multi.clear();
     offsets.clear();
     offsets.resize(tiles + 1, 0);
-    for p in prims.iter() {
-        match pixel_bounds(&p.unpack(big), vp) {
-            Some([x0, y0, x1, y1]) => {
-                // Tile range `[r0, r2) × [r1, r3)`.
-                let r = [
-                    (x0 / TILE_W) as u16,
-                    (y0 / TILE_H) as u16,
-                    (x1 / TILE_W) as u16 + 1,
-                    (y1 / TILE_H) as u16 + 1,
-                ];
-                if r[2] - r[0] == 1 && r[3] - r[1] == 1 {
-                    // Most small primitives touch one tile (tile indices
-                    // are below 2^31: at most 2^28 tiles).
-                    let t = r[1] as usize * tx + r[0] as usize;
-                    offsets[t + 1] += 1;
-                    bins.push(t as u32);
-                } else {
-                    for ty in r[1]..r[3] {
-                        for t in r[0]..r[2] {
-                            offsets[ty as usize * tx + t as usize + 1] += 1;
-                        }
-                    }
-                    bins.push(BIN_MULTI | multi.len() as u32);
-                    multi.push(r);
-                }
-            }
-            None => bins.push(BIN_NONE),
+    // Counts, per run of one-tile primitives in the same tile.
+    let (mut run_tile, mut run) = (BIN_NONE, 0u32);
+    for &bin in bins.iter() {
+        if bin == run_tile {
+            run += 1;
+            continue;
         }
+        if run_tile != BIN_NONE {
+            offsets[run_tile as usize + 1] += run;
+        }
+        if bin & BIN_MULTI == 0 {
+            (run_tile, run) = (bin, 1);
+            continue;
+        }
+        run_tile = BIN_NONE;
+        if bin == BIN_NONE {
+            continue;
+        }
+        let r = multi[(bin & !BIN_MULTI) as usize];
+        for ty in r[1]..r[3] {
+            for t in r[0]..r[2] {
+                offsets[ty as usize * tx + t as usize + 1] += 1;
+            }
+        }
+    }
+    if run_tile != BIN_NONE {
+        offsets[run_tile as usize + 1] += run;
     }
     for t in 0..tiles {
         offsets[t + 1] += offsets[t];
@@ -1109,15 +1170,30 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
     // Every slot in `..total` is written exactly once below (a counting
     // sort), so stale values from the previous draw need no clearing.
     items.resize(total, 0);
+    // Fills, the run's cursor in `slot` (stored back when the run ends).
+    let (mut run_tile, mut slot) = (BIN_NONE, 0u32);
     for (i, &bin) in bins.iter().enumerate() {
         if bin & BIN_MULTI == 0 {
-            let slot = &mut cursor[bin as usize];
-            items[*slot as usize] = i as u32;
-            *slot += 1;
+            if bin != run_tile {
+                if run_tile != BIN_NONE {
+                    cursor[run_tile as usize] = slot;
+                }
+                run_tile = bin;
+                slot = cursor[bin as usize];
+            }
+            items[slot as usize] = i as u32;
+            slot += 1;
             continue;
         }
         if bin == BIN_NONE {
             continue;
+        }
+        // A multi-tile primitive may touch the run's tile: store its cursor.
+        if run_tile != BIN_NONE {
+            if store_run_cursor {
+                cursor[run_tile as usize] = slot;
+            }
+            run_tile = BIN_NONE;
         }
         let r = multi[(bin & !BIN_MULTI) as usize];
         for ty in r[1]..r[3] {
@@ -1128,4 +1204,60 @@ fn bin_chunk(chunk: &mut Chunk, vp: &Viewport) {
             }
         }
     }
+}
+
+/// Test builds: the session-6 binning the run form replaces (the bin words
+/// computed here from the unpacked records, counts and fills one primitive
+/// at a time), into `offsets` and `items`.
+#[cfg(test)]
+pub(crate) fn bin_chunk_reference(chunk: &Chunk, vp: &Viewport) -> (Vec<u32>, Vec<u32>) {
+    let tiles = vp.tile_count();
+    let tx = vp.tiles_x as usize;
+    let mut multi = Vec::new();
+    let bins: Vec<u32> = chunk
+        .prims
+        .iter()
+        .map(|p| bin_word(&p.unpack(&chunk.big), vp, &mut multi))
+        .collect();
+    let tiles_of = |bin: u32| -> Vec<usize> {
+        if bin == BIN_NONE {
+            return Vec::new();
+        }
+        if bin & BIN_MULTI == 0 {
+            return vec![bin as usize];
+        }
+        let r: [u16; 4] = multi[(bin & !BIN_MULTI) as usize];
+        let mut out = Vec::new();
+        for ty in r[1]..r[3] {
+            for t in r[0]..r[2] {
+                out.push(ty as usize * tx + t as usize);
+            }
+        }
+        out
+    };
+    let mut offsets = vec![0u32; tiles + 1];
+    for &bin in &bins {
+        for t in tiles_of(bin) {
+            offsets[t + 1] += 1;
+        }
+    }
+    for t in 0..tiles {
+        offsets[t + 1] += offsets[t];
+    }
+    let mut cursor = offsets[..tiles].to_vec();
+    let mut items = vec![0u32; offsets[tiles] as usize];
+    for (i, &bin) in bins.iter().enumerate() {
+        for t in tiles_of(bin) {
+            items[cursor[t] as usize] = i as u32;
+            cursor[t] += 1;
+        }
+    }
+    (offsets, items)
+}
+
+/// Test builds: re-bins `chunk` (after [`build_chunk`]) with the production
+/// run form, or with the broken one that loses a run's cursor.
+#[cfg(test)]
+pub(crate) fn rebin_chunk(chunk: &mut Chunk, vp: &Viewport, broken: bool) {
+    bin_chunk_with(chunk, vp, !broken);
 }

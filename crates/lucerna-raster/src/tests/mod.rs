@@ -1,5 +1,6 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
+mod binning;
 mod depth;
 mod edges;
 mod outcode;
@@ -8,4 +9,5 @@ mod paths;
 mod reorder;
 mod resolve_rows;
 mod support;
+mod tiny;
 mod watertight;
