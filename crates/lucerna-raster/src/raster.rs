@@ -175,10 +175,14 @@ pub(crate) trait DepthFn {
     fn passes(depth: f32, stored: f32) -> bool;
     /// [`passes`](Self::passes) on four lanes (the same IEEE comparison).
     fn passes4(depth: Vec4, stored: Vec4) -> BVec4A;
+    /// Whether `depth` is strictly worse than `bound`, a [`BlockBounds`]
+    /// entry (false for NaN): then it passes against no stored depth the
+    /// bound covers, not even as an equal depth with an earlier rank.
+    fn beyond(depth: f32, bound: f32) -> bool;
 }
 
 macro_rules! depth_fns {
-    ($($name:ident => $op:tt $cmp:ident),*) => {$(
+    ($($name:ident => $op:tt $cmp:ident, $worse:tt),*) => {$(
         pub(crate) struct $name;
         impl DepthFn for $name {
             #[inline(always)]
@@ -189,14 +193,18 @@ macro_rules! depth_fns {
             fn passes4(depth: Vec4, stored: Vec4) -> BVec4A {
                 depth.$cmp(stored)
             }
+            #[inline(always)]
+            fn beyond(depth: f32, bound: f32) -> bool {
+                depth $worse bound
+            }
         }
     )*};
 }
 depth_fns!(
-    DepthLess => < cmplt,
-    DepthLessEqual => <= cmple,
-    DepthGreater => > cmpgt,
-    DepthGreaterEqual => >= cmpge
+    DepthLess => < cmplt, >,
+    DepthLessEqual => <= cmple, >,
+    DepthGreater => > cmpgt, <,
+    DepthGreaterEqual => >= cmpge, <
 );
 
 /// `DepthTest::Always`.
@@ -209,6 +217,10 @@ impl DepthFn for DepthAlways {
     #[inline(always)]
     fn passes4(_depth: Vec4, _stored: Vec4) -> BVec4A {
         BVec4A::splat(true)
+    }
+    #[inline(always)]
+    fn beyond(_depth: f32, _bound: f32) -> bool {
+        false
     }
 }
 
@@ -417,6 +429,19 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
         false
     };
     if rule_per_sample || (x1 - x0 + 1) * (y1 - y0 + 1) <= BLOCK * BLOCK {
+        if let Some(bounds) = ranked.as_ref().and_then(|r| r.bounds) {
+            // The box's corners bound its samples' depths as a block's do.
+            let (row_lo, row_hi) = (depth_at_row(p, y0), depth_at_row(p, y1));
+            let z = [
+                depth_in_row(p, row_lo, x0),
+                depth_in_row(p, row_lo, x1),
+                depth_in_row(p, row_hi, x0),
+                depth_in_row(p, row_hi, x1),
+            ];
+            if bounds.skips_box::<T>(rect, [x0, y0, x1, y1], z) {
+                return;
+            }
+        }
         partial(e, [x0, y0, x1, y1], p, rect, &mut visit!());
         return;
     }
@@ -432,12 +457,34 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
             lane_offsets[i][k] = lane_step[i] * k as i64;
         }
     }
+    let bounds = ranked.as_ref().and_then(|r| r.bounds);
     let mut by = y0;
     while by <= y1 {
         let bye = (by - by % BLOCK + BLOCK - 1).min(y1);
+        // Depth at the block row's first and last pixel row (only read
+        // with bounds).
+        let (row_lo, row_hi) = match bounds {
+            Some(_) => (depth_at_row(p, by), depth_at_row(p, bye)),
+            None => (0.0, 0.0),
+        };
         let mut bx = x0 - x0 % BLOCK;
         while bx <= x1 {
             let bxe = bx + BLOCK - 1;
+            if let Some(bounds) = bounds {
+                // The primitive's sample depths over the block are at least
+                // (`Less`) the least of its four corners' (see
+                // [`BlockBounds`]): all beyond the bound, no sample passes.
+                let z = [
+                    depth_in_row(p, row_lo, bx),
+                    depth_in_row(p, row_lo, bxe),
+                    depth_in_row(p, row_hi, bx),
+                    depth_in_row(p, row_hi, bxe),
+                ];
+                if bounds.skips::<T>(rect, bx, by, z) {
+                    bx += BLOCK;
+                    continue;
+                }
+            }
             let corners = [
                 e.at_pixel(bx, by),
                 e.at_pixel(bxe, by),
@@ -629,6 +676,140 @@ pub(crate) struct Ranked<'a> {
     pub ranks: &'a mut [f32],
     /// The rank of the primitive being drawn.
     pub rank: f32,
+    /// Bounds on the tile's stored depths that hold until the end of the
+    /// tile (the back-face pass of an `ORDER_FREE` draw): 8×8 blocks the
+    /// primitive lies beyond are skipped.
+    pub bounds: Option<&'a BlockBounds>,
+}
+
+/// Per aligned 8×8 block of a tile, a bound on every depth stored in it:
+/// the largest for `Less` / `LessEqual`, the smallest for `Greater` /
+/// `GreaterEqual`, taken when the tile's remaining primitives can only
+/// move stored depths inside it (with depth writes, a passing fragment
+/// replaces a stored depth by a better or equal one).
+///
+/// A primitive's depth at a sample is `clamp(fl(fl(z0 + fl(dzdy·dy)) +
+/// fl(dzdx·dx)))` with exact `dx`, `dy` (`depth_in_row`): every step is
+/// monotonic in its operands, so over a block its least (greatest) value
+/// is at one of the block's four corner samples, computed by the same
+/// formula. A block whose four corner depths are all strictly beyond its
+/// bound holds no sample that passes the strict test or ties a stored
+/// depth: skipping it changes no fragment, depth or rank.
+pub(crate) struct BlockBounds {
+    bound: [f32; 64],
+    #[cfg(test)]
+    variant: BoundsVariant,
+}
+
+/// Test builds: [`BlockBounds`] as built, never skipping (the reference),
+/// and two deliberately wrong skips `tests::bounds` must catch.
+#[cfg(test)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BoundsVariant {
+    Sound,
+    Off,
+    /// Skips where the corners merely fail the test (equal depths too).
+    SkipTies,
+    /// Skips on the first corner alone.
+    OneCorner,
+    /// Skips a small primitive's box on the bound of its first block alone.
+    FirstBlock,
+}
+
+impl BlockBounds {
+    /// The bounds of a tile-local `depth` buffer ([`TILE_W`] wide);
+    /// `least`: the smallest (`Greater`), else the largest depth per block.
+    /// NaN depths never pass a strict test, so never get stored; the clear
+    /// value may be NaN, and then nothing passes and no block is skipped
+    /// (`beyond` is false against NaN).
+    pub fn new(depth: &[f32], least: bool) -> BlockBounds {
+        let mut bounds = [0.0f32; 64];
+        for (b, bound) in bounds.iter_mut().enumerate() {
+            let first = (b / 8) * 8 * TILE_W as usize + (b % 8) * 8;
+            let rows = &depth[first..first + 7 * TILE_W as usize + 8];
+            let mut acc = Vec4::from_slice(&rows[..4]);
+            for r in 0..8 {
+                let row = &rows[r * TILE_W as usize..][..8];
+                let (lo, hi) = (Vec4::from_slice(&row[..4]), Vec4::from_slice(&row[4..]));
+                acc = if least {
+                    acc.min(lo).min(hi)
+                } else {
+                    acc.max(lo).max(hi)
+                };
+            }
+            *bound = if least {
+                acc.min_element()
+            } else {
+                acc.max_element()
+            };
+        }
+        BlockBounds {
+            bound: bounds,
+            #[cfg(test)]
+            variant: BoundsVariant::Sound,
+        }
+    }
+
+    /// Test builds: the same bounds, skipping as `variant` says.
+    #[cfg(test)]
+    pub fn with_variant(mut self, variant: BoundsVariant) -> BlockBounds {
+        self.variant = variant;
+        self
+    }
+
+    /// Whether the block of the tile `rect` holding pixel `(x, y)` can be
+    /// skipped by a primitive with depths `z` at the block's four corner
+    /// samples.
+    #[inline(always)]
+    fn skips<T: DepthFn>(&self, rect: &TileRect, x: u32, y: u32, z: [f32; 4]) -> bool {
+        let bound = self.bound[(((y - rect.y0) / 8) * 8 + (x - rect.x0) / 8) as usize & 63];
+        self.beyond::<T>(z, bound)
+    }
+
+    /// Whether a primitive with depths `z` at the corners of its box
+    /// `[x0, y0, x1, y1]` (inside the tile `rect`) lies beyond the bound of
+    /// every block the box touches.
+    #[inline(always)]
+    fn skips_box<T: DepthFn>(
+        &self,
+        rect: &TileRect,
+        [x0, y0, x1, y1]: [u32; 4],
+        z: [f32; 4],
+    ) -> bool {
+        let (bx0, bx1) = ((x0 - rect.x0) / 8, (x1 - rect.x0) / 8);
+        #[cfg(test)]
+        if self.variant == BoundsVariant::FirstBlock {
+            let first = ((y0 - rect.y0) / 8 * 8 + bx0) as usize & 63;
+            return T::beyond(z[0], self.bound[first])
+                && T::beyond(z[1], self.bound[first])
+                && T::beyond(z[2], self.bound[first])
+                && T::beyond(z[3], self.bound[first]);
+        }
+        for by in (y0 - rect.y0) / 8..=(y1 - rect.y0) / 8 {
+            for bx in bx0..=bx1 {
+                if !self.beyond::<T>(z, self.bound[(by * 8 + bx) as usize & 63]) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Whether the corner depths `z` skip a block with bound `bound`.
+    #[inline(always)]
+    fn beyond<T: DepthFn>(&self, z: [f32; 4], bound: f32) -> bool {
+        #[cfg(test)]
+        match self.variant {
+            BoundsVariant::Sound | BoundsVariant::FirstBlock => {}
+            BoundsVariant::Off => return false,
+            BoundsVariant::SkipTies => return z.iter().all(|&z| !T::passes(z, bound)),
+            BoundsVariant::OneCorner => return T::beyond(z[0], bound),
+        }
+        T::beyond(z[0], bound)
+            && T::beyond(z[1], bound)
+            && T::beyond(z[2], bound)
+            && T::beyond(z[3], bound)
+    }
 }
 
 /// Depth test and fragment hand-off of one covered sample.

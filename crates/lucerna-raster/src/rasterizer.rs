@@ -8,8 +8,8 @@ use rayon::prelude::*;
 
 use crate::buffer::Buffer2d;
 use crate::raster::{
-    EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit, Weights, front_facing,
-    lane_count, raster_prim, raster_prim_lazy, with_depth_test,
+    BlockBounds, EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit, Weights,
+    front_facing, lane_count, raster_prim, raster_prim_lazy, with_depth_test,
 };
 use crate::setup::{
     CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
@@ -29,6 +29,8 @@ const NO_WINNER: u32 = u32::MAX;
 pub struct Rasterizer {
     config: RasterConfig,
     rule: EdgeRule,
+    #[cfg(test)]
+    bounds: crate::raster::BoundsVariant,
     cache: Mutex<Cache>,
 }
 
@@ -44,6 +46,8 @@ impl Clone for Rasterizer {
         Rasterizer {
             config: self.config,
             rule: self.rule,
+            #[cfg(test)]
+            bounds: self.bounds,
             cache: Mutex::default(),
         }
     }
@@ -307,6 +311,8 @@ impl Rasterizer {
         Rasterizer {
             config,
             rule: EdgeRule::TopLeft,
+            #[cfg(test)]
+            bounds: crate::raster::BoundsVariant::Sound,
             cache: Mutex::default(),
         }
     }
@@ -320,6 +326,14 @@ impl Rasterizer {
     #[cfg(test)]
     pub(crate) fn with_rule(mut self, rule: EdgeRule) -> Rasterizer {
         self.rule = rule;
+        self
+    }
+
+    /// Test builds: the same rasterizer skipping blocks of back faces as
+    /// `variant` says (see [`BlockBounds`]).
+    #[cfg(test)]
+    pub(crate) fn with_bounds(mut self, variant: crate::raster::BoundsVariant) -> Rasterizer {
+        self.bounds = variant;
         self
     }
 
@@ -586,9 +600,10 @@ impl Rasterizer {
         let interpolate = size_of::<V>() != 0 && cfg.interpolation != Interpolation::Flat;
         // A macro, not a closure: the body must inline into both loops.
         macro_rules! draw_prim {
-            ($chunk:expr, $p:expr, $ranked:expr) => {{
+            ($chunk:expr, $p:expr, $ranked:expr, $depth:expr) => {{
                 let (chunk, p): (&Chunk, &Prim) = ($chunk, $p);
                 let ranked: Option<Ranked<'_>> = $ranked;
+                let depth: &mut [f32] = $depth;
                 // Setup only emits triangles whose indices are in range. Nothing
                 // is fetched for a zero-sized varying (flat shading's `()`), and
                 // the interpolation weights only at the first fragment that uses them.
@@ -646,29 +661,57 @@ impl Rasterizer {
             && tile_prim_count(chunks, t) < 1 << 24;
         if !S::ORDER_FREE {
             // Known at compile time: the plain loop, nothing else compiled.
-            for_each_prim(chunks, t, |_, chunk, _, p| draw_prim!(chunk, p, None));
+            for_each_prim(chunks, t, |_, chunk, _, p| {
+                draw_prim!(chunk, p, None, &mut *depth)
+            });
             return count;
         }
         // One closure for both orders (one copy of the walk: measured
         // faster than a copy per loop).
-        let mut draw =
-            |chunk: &Chunk, p: &Prim, ranked: Option<Ranked<'_>>| draw_prim!(chunk, p, ranked);
+        let mut draw = |chunk: &Chunk, p: &Prim, ranked: Option<Ranked<'_>>, depth: &mut [f32]| {
+            draw_prim!(chunk, p, ranked, depth)
+        };
         match ranks {
             Some(ranks) if reorder => {
                 ranks.clear();
                 ranks.resize(TILE_PIXELS, 0.0);
+                let mut fronts = 0usize;
+                let mut bounds = None;
                 for front in [true, false] {
+                    if !front {
+                        if fronts == tile_prim_count(chunks, t) {
+                            break;
+                        }
+                        // From here on stored depths only get better: the
+                        // back faces skip the blocks they lie beyond.
+                        let least = cfg.depth_test == DepthTest::Greater;
+                        let tile_bounds = BlockBounds::new(depth, least);
+                        #[cfg(test)]
+                        let tile_bounds = tile_bounds.with_variant(self.bounds);
+                        bounds = Some(tile_bounds);
+                    }
                     let mut rank = 0.0f32;
                     for_each_prim(chunks, t, |_, chunk, _, p| {
                         rank += 1.0;
                         if front_facing(p) == front {
+                            fronts += usize::from(front);
                             let ranks = &mut ranks[..];
-                            draw(chunk, p, Some(Ranked { ranks, rank }));
+                            let bounds = bounds.as_ref();
+                            draw(
+                                chunk,
+                                p,
+                                Some(Ranked {
+                                    ranks,
+                                    rank,
+                                    bounds,
+                                }),
+                                depth,
+                            );
                         }
                     });
                 }
             }
-            _ => for_each_prim(chunks, t, |_, chunk, _, p| draw(chunk, p, None)),
+            _ => for_each_prim(chunks, t, |_, chunk, _, p| draw(chunk, p, None, depth)),
         }
         count
     }

@@ -589,6 +589,10 @@ struct FlatShader<'a, 'g, 'x, S: PixelSink> {
 }
 
 impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
+    /// Never discards; the pixel is a function of the fragment (its face
+    /// and side).
+    const ORDER_FREE: bool = true;
+
     #[inline(always)]
     fn shade(&self, fragment: &Fragment<()>) -> Option<S::Pixel> {
         let back = self.context.two_sided && !fragment.front_facing;

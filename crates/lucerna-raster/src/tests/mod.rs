@@ -1,6 +1,7 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
 mod binning;
+mod bounds;
 mod depth;
 mod edges;
 mod outcode;

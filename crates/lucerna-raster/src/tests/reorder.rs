@@ -17,7 +17,7 @@ use crate::{
 /// near plane or far off-screen), each with a random varying; every third
 /// one is submitted again later with the opposite winding and another
 /// varying, so front and back faces tie in depth over whole triangles.
-fn scene(seed: u64, count: usize) -> (Vec<ClipVertex<Vec4>>, Vec<[u32; 3]>) {
+pub(super) fn scene(seed: u64, count: usize) -> (Vec<ClipVertex<Vec4>>, Vec<[u32; 3]>) {
     let mut rng = Rng::new(seed);
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
