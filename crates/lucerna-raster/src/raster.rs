@@ -605,7 +605,7 @@ fn row8<T: DepthFn, F: Visit>(
         let rank = Vec4::splat(r.rank);
         let earlier = |stored: Vec4| {
             #[cfg(test)]
-            if LATER_TIES_WIN.load(std::sync::atomic::Ordering::Relaxed) {
+            if r.later_ties_win {
                 return rank.cmpgt(stored);
             }
             rank.cmplt(stored)
@@ -664,12 +664,6 @@ fn row8<T: DepthFn, F: Visit>(
 /// order the fragments come in (NaN depths pass neither). Ranks start at
 /// 1; 0 marks the clear value, which no fragment ties with (a fragment
 /// equal to the clear depth fails `Less` and `Greater`).
-/// Test builds: ties in depth go to the later submission instead (the
-/// broken variant `tests::reorder` must catch).
-#[cfg(test)]
-pub(crate) static LATER_TIES_WIN: std::sync::atomic::AtomicBool =
-    std::sync::atomic::AtomicBool::new(false);
-
 pub(crate) struct Ranked<'a> {
     /// The rank of the fragment whose depth is stored, per tile pixel
     /// (exact in `f32`: the caller keeps ranks below 2^24).
@@ -680,6 +674,12 @@ pub(crate) struct Ranked<'a> {
     /// tile (the back-face pass of an `ORDER_FREE` draw): 8×8 blocks the
     /// primitive lies beyond are skipped.
     pub bounds: Option<&'a BlockBounds>,
+    /// Test builds: ties in depth go to the later submission instead (the
+    /// broken variant `tests::reorder` must catch; a field of the
+    /// rasterizer, not a global, so tests running at the same time never
+    /// see it).
+    #[cfg(test)]
+    pub later_ties_win: bool,
 }
 
 /// Per aligned 8×8 block of a tile, a bound on every depth stored in it:
@@ -834,7 +834,7 @@ fn visit_sample<T: DepthFn, F: Visit>(
         Some(r) => {
             let stored_rank = r.ranks[idx & (TILE_PIXELS - 1)];
             #[cfg(test)]
-            let earlier = if LATER_TIES_WIN.load(std::sync::atomic::Ordering::Relaxed) {
+            let earlier = if r.later_ties_win {
                 r.rank > stored_rank
             } else {
                 r.rank < stored_rank

@@ -31,6 +31,8 @@ pub struct Rasterizer {
     rule: EdgeRule,
     #[cfg(test)]
     bounds: crate::raster::BoundsVariant,
+    #[cfg(test)]
+    later_ties_win: bool,
     cache: Mutex<Cache>,
 }
 
@@ -48,6 +50,8 @@ impl Clone for Rasterizer {
             rule: self.rule,
             #[cfg(test)]
             bounds: self.bounds,
+            #[cfg(test)]
+            later_ties_win: self.later_ties_win,
             cache: Mutex::default(),
         }
     }
@@ -313,6 +317,8 @@ impl Rasterizer {
             rule: EdgeRule::TopLeft,
             #[cfg(test)]
             bounds: crate::raster::BoundsVariant::Sound,
+            #[cfg(test)]
+            later_ties_win: false,
             cache: Mutex::default(),
         }
     }
@@ -326,6 +332,14 @@ impl Rasterizer {
     #[cfg(test)]
     pub(crate) fn with_rule(mut self, rule: EdgeRule) -> Rasterizer {
         self.rule = rule;
+        self
+    }
+
+    /// Test builds: the same rasterizer with ties in depth won by the later
+    /// submission in reordered draws (the broken variant of [`Ranked`]).
+    #[cfg(test)]
+    pub(crate) fn with_later_ties_win(mut self) -> Rasterizer {
+        self.later_ties_win = true;
         self
     }
 
@@ -704,6 +718,8 @@ impl Rasterizer {
                                     ranks,
                                     rank,
                                     bounds,
+                                    #[cfg(test)]
+                                    later_ties_win: self.later_ties_win,
                                 }),
                                 depth,
                             );

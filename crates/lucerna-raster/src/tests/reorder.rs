@@ -2,12 +2,9 @@
 //! `FragmentShader::ORDER_FREE`) against drawing in submission order: the
 //! same pixels, with ties in depth between a front and a back face.
 
-use std::sync::atomic::Ordering;
-
 use glam::Vec4;
 
 use super::support::{Rng, random_centre, random_varying, random_vertex};
-use crate::raster::LATER_TIES_WIN;
 use crate::{
     Buffer2d, ClipDepth, ClipVertex, CullMode, DepthTest, Fragment, FragmentShader, Interpolation,
     RasterConfig, Rasterizer,
@@ -100,8 +97,15 @@ fn draw<S: FragmentShader<Vec4, Pixel>>(
     seed: u64,
     shader: &S,
 ) -> (Buffer2d<Pixel>, u64) {
+    draw_with(Rasterizer::new(config), seed, shader)
+}
+
+fn draw_with<S: FragmentShader<Vec4, Pixel>>(
+    raster: Rasterizer,
+    seed: u64,
+    shader: &S,
+) -> (Buffer2d<Pixel>, u64) {
     let (vertices, triangles) = scene(seed, 160);
-    let raster = Rasterizer::new(config);
     let mut target = Buffer2d::new(331, 219, None);
     let stats = raster.draw(&vertices, &triangles, shader, None, &mut target);
     (target, stats.fragments_shaded)
@@ -186,11 +190,9 @@ fn front_faces_first_gives_the_submission_order_pixels() {
     );
     // The tie rule matters: with ties won by the later submission the
     // twins' pixels change.
-    LATER_TIES_WIN.store(true, Ordering::Relaxed);
-    let config = RasterConfig::default();
-    let (ordered, _) = draw(config, 1, &Recorder::<false>);
-    let (broken, _) = draw(config, 1, &Recorder::<true>);
-    LATER_TIES_WIN.store(false, Ordering::Relaxed);
+    let broken_raster = Rasterizer::new(RasterConfig::default()).with_later_ties_win();
+    let (ordered, _) = draw_with(broken_raster.clone(), 1, &Recorder::<false>);
+    let (broken, _) = draw_with(broken_raster, 1, &Recorder::<true>);
     let differ = differing(&ordered, &broken);
     assert!(differ > 1000, "{differ}");
 }
