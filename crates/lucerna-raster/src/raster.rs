@@ -371,6 +371,29 @@ fn i32_lanes_f32(e0: i32, step: i32) -> [Vec4; 2] {
     [Vec4::from_slice(&f[..4]), Vec4::from_slice(&f[4..])]
 }
 
+/// The per-sample visitor of the small-box walks ([`partial`], [`tiny`]):
+/// a closure handing each covered sample to [`visit_sample`] (a macro, so
+/// that it inlines into every walk exactly as written).
+macro_rules! sample_visitor {
+    ($t:ty, $f:ty, $p:expr, $rect:expr, $depth:expr, $depth_write:expr, $ranked:ident, $on_pass:ident) => {
+        |x: u32, y: u32, row_depth: f32, row: usize, edges: [i64; 3]| {
+            visit_sample::<$t, $f>(
+                $p,
+                $rect,
+                $depth,
+                $depth_write,
+                $ranked.as_mut(),
+                &mut $on_pass,
+                x,
+                y,
+                row_depth,
+                row,
+                edges,
+            )
+        }
+    };
+}
+
 /// Rasterizes one primitive into one tile: every covered sample whose depth
 /// passes `test` against `depth` calls `on_pass(index_in_tile, x, y, depth, edges)`;
 /// if that returns `true` and `depth_write` is set, the depth is stored.
@@ -402,25 +425,6 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
         raster_prim_i32::<T, F>(p, rect, [x0, y0, x1, y1], e, depth, depth_write, on_pass);
         return;
     }
-    macro_rules! visit {
-        () => {
-            |x: u32, y: u32, row_depth: f32, row: usize, edges: [i64; 3]| {
-                visit_sample::<T, F>(
-                    p,
-                    rect,
-                    depth,
-                    depth_write,
-                    ranked.as_mut(),
-                    &mut on_pass,
-                    x,
-                    y,
-                    row_depth,
-                    row,
-                    edges,
-                )
-            }
-        };
-    }
     #[cfg(test)]
     let rule_per_sample = rule == EdgeRule::TopLeftPerSample;
     #[cfg(not(test))]
@@ -431,18 +435,14 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
     if rule_per_sample || (x1 - x0 + 1) * (y1 - y0 + 1) <= BLOCK * BLOCK {
         if let Some(bounds) = ranked.as_ref().and_then(|r| r.bounds) {
             // The box's corners bound its samples' depths as a block's do.
-            let (row_lo, row_hi) = (depth_at_row(p, y0), depth_at_row(p, y1));
-            let z = [
-                depth_in_row(p, row_lo, x0),
-                depth_in_row(p, row_lo, x1),
-                depth_in_row(p, row_hi, x0),
-                depth_in_row(p, row_hi, x1),
-            ];
+            let rows = (depth_at_row(p, y0), depth_at_row(p, y1));
+            let z = corner_depths(p, rows, x0, x1);
             if bounds.skips_box::<T>(rect, [x0, y0, x1, y1], z) {
                 return;
             }
         }
-        partial(e, [x0, y0, x1, y1], p, rect, &mut visit!());
+        let mut visit = sample_visitor!(T, F, p, rect, depth, depth_write, ranked, on_pass);
+        partial(e, [x0, y0, x1, y1], p, rect, &mut visit);
         return;
     }
     // Blocks are aligned to the 8×8 grid of the tile (so every block is a
@@ -474,12 +474,7 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
                 // The primitive's sample depths over the block are at least
                 // (`Less`) the least of its four corners' (see
                 // [`BlockBounds`]): all beyond the bound, no sample passes.
-                let z = [
-                    depth_in_row(p, row_lo, bx),
-                    depth_in_row(p, row_lo, bxe),
-                    depth_in_row(p, row_hi, bx),
-                    depth_in_row(p, row_hi, bxe),
-                ];
+                let z = corner_depths(p, (row_lo, row_hi), bx, bxe);
                 if bounds.skips::<T>(rect, bx, by, z) {
                     bx += BLOCK;
                     continue;
@@ -682,6 +677,20 @@ pub(crate) struct Ranked<'a> {
     pub later_ties_win: bool,
 }
 
+/// The primitive's depths at the corner samples `x0`, `x1` of the two
+/// pixel rows whose [`depth_at_row`] values are `rows` (low row first):
+/// bounds on its depth over the rectangle between them (see
+/// [`BlockBounds`]).
+#[inline(always)]
+fn corner_depths(p: &Prim, (row_lo, row_hi): (f32, f32), x0: u32, x1: u32) -> [f32; 4] {
+    [
+        depth_in_row(p, row_lo, x0),
+        depth_in_row(p, row_lo, x1),
+        depth_in_row(p, row_hi, x0),
+        depth_in_row(p, row_hi, x1),
+    ]
+}
+
 /// Per aligned 8×8 block of a tile, a bound on every depth stored in it:
 /// the largest for `Less` / `LessEqual`, the smallest for `Greater` /
 /// `GreaterEqual`, taken when the tile's remaining primitives can only
@@ -780,10 +789,7 @@ impl BlockBounds {
         #[cfg(test)]
         if self.variant == BoundsVariant::FirstBlock {
             let first = ((y0 - rect.y0) / 8 * 8 + bx0) as usize & 63;
-            return T::beyond(z[0], self.bound[first])
-                && T::beyond(z[1], self.bound[first])
-                && T::beyond(z[2], self.bound[first])
-                && T::beyond(z[3], self.bound[first]);
+            return self.beyond::<T>(z, self.bound[first]);
         }
         for by in (y0 - rect.y0) / 8..=(y1 - rect.y0) / 8 {
             for bx in bx0..=bx1 {
@@ -881,21 +887,7 @@ pub(crate) fn raster_prim_lazy<T: DepthFn, F: Visit>(
         && (x1 - x0 + 1) * (y1 - y0 + 1) <= BLOCK * BLOCK
         && tiny_is_exact(p, TINY_EXACT_AREA)
     {
-        let mut visit = |x: u32, y: u32, row_depth: f32, row: usize, edges: [i64; 3]| {
-            visit_sample::<T, F>(
-                p,
-                rect,
-                depth,
-                depth_write,
-                ranked.as_mut(),
-                &mut on_pass,
-                x,
-                y,
-                row_depth,
-                row,
-                edges,
-            )
-        };
+        let mut visit = sample_visitor!(T, F, p, rect, depth, depth_write, ranked, on_pass);
         tiny(p, bounds, rect, rule, &mut visit);
         return;
     }

@@ -692,10 +692,7 @@ impl ShadeContext<'_, '_> {
         for t in (0..g.triangles.len()).step_by(ESTIMATE_STRIDE) {
             let triangle = g.triangles[t];
             let clip = triangle.map(|i| g.clip[i as usize]);
-            if clip.iter().any(|c| c.w <= 0.0)
-                || off_screen(clip)
-                || !faces(clip, counter_clockwise)
-            {
+            if !front_on_screen(clip, counter_clockwise) {
                 continue;
             }
             let area = projected_pixels(clip, budget.half_size).min(target_pixels);
@@ -2067,6 +2064,14 @@ fn off_screen(clip: [Vec4; 3]) -> bool {
     all(|c| c.x > c.w) || all(|c| c.x < -c.w) || all(|c| c.y > c.w) || all(|c| c.y < -c.w)
 }
 
+/// Whether the triangle with clip positions `clip` is in front of the eye
+/// (no w ≤ 0), not wholly off screen and [`faces`] the viewer: the
+/// triangles the split route draws first and the estimate samples.
+#[inline(always)]
+fn front_on_screen(clip: [Vec4; 3], counter_clockwise: bool) -> bool {
+    !clip.iter().any(|c| c.w <= 0.0) && !off_screen(clip) && faces(clip, counter_clockwise)
+}
+
 /// Whether the triangle with clip positions `clip` (all with w > 0) faces
 /// the viewer: its NDC area's sign, counter-clockwise or clockwise front
 /// faces (a float twin of the rasterizer's fixed-point test, which may
@@ -2111,10 +2116,7 @@ impl<S: PixelSink> AdaptiveResolve<'_, '_, '_, '_, S> {
             .with_min_len(TRIANGLE_CHUNK / 4)
             .map(|t| {
                 let clip = g.triangles[t].map(|i| g.clip[i as usize]);
-                if clip.iter().any(|c| c.w <= 0.0) || off_screen(clip) {
-                    return Pass::Rest;
-                }
-                if !faces(clip, counter_clockwise) {
+                if !front_on_screen(clip, counter_clockwise) {
                     Pass::Rest
                 } else if self.decision(t as u32) == Decision::Flat {
                     Pass::Flat
