@@ -8,8 +8,8 @@ use rayon::prelude::*;
 
 use crate::buffer::Buffer2d;
 use crate::raster::{
-    BlockBounds, EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit, Weights,
-    front_facing, lane_count, raster_prim, raster_prim_lazy, with_depth_test,
+    BlockBounds, DepthFn, EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit,
+    Weights, front_facing, lane_count, raster_prim, raster_prim_lazy, with_depth_test,
 };
 use crate::setup::{
     CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
@@ -596,7 +596,29 @@ impl Rasterizer {
     /// in submission order, but the back faces of closed meshes, which are
     /// then mostly hidden, are no longer shaded before the front faces
     /// overdraw them.
+    ///
+    /// The depth test is dispatched here, once per tile, so that each
+    /// test's walk inlines into its own copy of the tile loop (a match per
+    /// primitive kept the per-primitive closure out of line).
     fn shade_tile<V: Varying, P: Copy, S: FragmentShader<V, P>>(
+        &self,
+        chunks: &[Chunk],
+        t: usize,
+        vp: &Viewport,
+        vertices: &[ClipVertex<V>],
+        triangles: &[[u32; 3]],
+        shader: &S,
+        colour: &mut [&mut [P]],
+        depth: &mut [f32],
+        ranks: Option<&mut Vec<f32>>,
+    ) -> u64 {
+        with_depth_test!(self.config.depth_test, T => self.shade_tile_with::<T, V, P, S>(
+            chunks, t, vp, vertices, triangles, shader, colour, depth, ranks,
+        ))
+    }
+
+    /// [`shade_tile`](Self::shade_tile) for one depth test `T`.
+    fn shade_tile_with<T: DepthFn, V: Varying, P: Copy, S: FragmentShader<V, P>>(
         &self,
         chunks: &[Chunk],
         t: usize,
@@ -656,7 +678,7 @@ impl Rasterizer {
                     colour: &mut *colour,
                     count: &mut count,
                 };
-                with_depth_test!(cfg.depth_test, T => raster_prim::<T, _>(
+                raster_prim::<T, _>(
                     p,
                     &e,
                     &rect,
@@ -666,7 +688,7 @@ impl Rasterizer {
                     cfg.depth_write,
                     ranked,
                     &mut visit,
-                ));
+                );
             }};
         }
         let reorder = S::ORDER_FREE
@@ -794,13 +816,15 @@ impl Rasterizer {
                     winner.fill(NO_WINNER);
                     refs.clear();
                     let rect = tile_rect(&vp, t);
-                    for_each_prim(&built.chunks, t, |c, _, i, p| {
+                    // The depth test is dispatched once per tile, not per
+                    // primitive (as in `draw_depth`).
+                    with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |c, _, i, p| {
                         let mut visit = Visibility {
                             winner,
                             id: refs.len() as u32,
                             used: false,
                         };
-                        with_depth_test!(cfg.depth_test, T => raster_prim_lazy::<T, _>(
+                        raster_prim_lazy::<T, _>(
                             p,
                             &rect,
                             &vp,
@@ -809,11 +833,11 @@ impl Rasterizer {
                             cfg.depth_write,
                             None,
                             &mut visit,
-                        ));
+                        );
                         if visit.used {
                             refs.push((c, i));
                         }
-                    });
+                    }));
                     resolve_tile(
                         &built.chunks,
                         refs,
