@@ -75,6 +75,15 @@ pub(crate) fn run_sweep(plan: &Plan, root: &Path, verbose: bool) -> Result<Vec<R
         };
         for (variant, time) in VARIANTS.iter().zip(&times) {
             let frame = (variant.render)(&scene, &options);
+            // The timed frame's own shares: its route follows the triangles'
+            // size at the timing size, which can differ from the accuracy
+            // render's.
+            let timed_shares = match &plan.timing {
+                Some(timing) if frame.adaptive_counts.is_some() => {
+                    Row::shares_of(&(variant.render)(&scene, &sweep::timed_options(timing)))
+                }
+                _ => None,
+            };
             let metrics = measure(truth, &frame, &coverage)?;
             rows.push(Row {
                 family: case.family.to_owned(),
@@ -86,6 +95,7 @@ pub(crate) fn run_sweep(plan: &Plan, root: &Path, verbose: bool) -> Result<Vec<R
                 ms: time.iter().map(|t| t.min).collect(),
                 ms_median: time.iter().map(|t| t.median).collect(),
                 shares: Row::shares_of(&frame),
+                timed_shares,
             });
         }
         if verbose {

@@ -457,11 +457,12 @@ const ESTIMATE_STRIDE: usize = 8;
 /// ([`LARGE_PHONG_PIXELS`]); otherwise it is drawn by Phong's own resolve
 /// ([`Route::AllPhong`]). Set by measurement (cachegrind instructions per
 /// frame at the chart's 512², one thread, each route against Phong): the
-/// taxi (share 0.34: 37 against Phong's 38 M) and the lat-long spheres
-/// N = 24 … 48 (0.87–0.89; N = 32: 77 against 91 M) gain by splitting; the
-/// chart's torus (0.19, its per-pixel triangles about 120 pixels, concave:
-/// overdrawn front faces are shaded) loses 17 % split (81 against 69 M) and
-/// 9 % deferred.
+/// taxi (share 0.34: 37.5 against Phong's 37.7 M; deferred 36.8) and the
+/// lat-long spheres N = 24 … 48 (0.87–0.89; N = 32: 78.1 against 92.3 M)
+/// gain by splitting; the chart's torus (0.19, its per-pixel triangles
+/// about 114 pixels, concave: overdrawn front faces are shaded) loses 18 %
+/// split (82.1 against 69.6 M) and 8 % deferred (75.3), so no route of its
+/// frame beats Phong (session 8 counts).
 const SPLIT_MIN_SAVED_SHARE: f64 = 0.3;
 
 /// See [`SPLIT_MIN_SAVED_SHARE`]: per-pixel-lit triangles of at least this
@@ -475,9 +476,11 @@ const LARGE_PHONG_PIXELS: f64 = 256.0;
 /// deferred when at least this share of its sampled front-facing area is
 /// decided flat or Gouraud, else by Phong's own resolve: the per-row
 /// decision reads, the vertex pass and the decisions cost about what the
-/// saved lighting gives back (lat-long N = 64, share 0.88: 2 % fewer
-/// instructions than Phong; icosphere level 5, 0.84: 1 % more; the teapot,
-/// 0.52, mostly small triangles: 10 % more).
+/// saved lighting gives back (session 8, the chart's 512² frames, one
+/// thread, M instructions, deferred / Phong's resolve route / Phong:
+/// lat-long N = 64, share 0.88: 118.9 / 121.6 / 119.0; icosphere level 5,
+/// 0.83: 127.3 / 126.6 / 124.5; the teapot, 0.52, mostly small triangles:
+/// 57.5 / 52.3 / 51.9).
 const DEFERRED_MIN_SAVED_SHARE: f64 = 0.6;
 
 /// A frame's sampled shares ([`ShadeContext::estimate`]), for the route.

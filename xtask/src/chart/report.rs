@@ -31,6 +31,12 @@ pub(crate) struct Row {
     /// with a visible sample in the accuracy render) that it gave flat,
     /// Gouraud and Phong.
     pub shares: Option<[f64; 3]>,
+    /// `adaptive` only, with timing: the same shares of one more frame at
+    /// the timing size (1 sample per pixel), the frame that `ms` times. Its
+    /// route can differ from the accuracy render's (the route follows the
+    /// triangles' size in target pixels: see [`Row::timed_all_per_pixel`]);
+    /// `None` without timing (and in CSVs from before it).
+    pub timed_shares: Option<[f64; 3]>,
 }
 
 impl Row {
@@ -40,6 +46,15 @@ impl Row {
             let total = counts.iter().sum::<u64>().max(1) as f64;
             counts.map(|c| c as f64 / total)
         })
+    }
+
+    /// Whether the timed frame lit every pixel per pixel (no triangle flat
+    /// or Gouraud: Phong's image, through Phong's resolve when the estimate
+    /// routed it there) while the accuracy render did not: its error is then
+    /// not the timed frame's.
+    pub fn timed_all_per_pixel(&self) -> bool {
+        let saved = |s: Option<[f64; 3]>| s.map(|s| s[0] + s[1]);
+        saved(self.timed_shares) == Some(0.0) && saved(self.shares).is_some_and(|s| s > 0.0)
     }
 }
 
@@ -133,6 +148,14 @@ pub(crate) fn measure(
 pub(crate) const CSV_HEADER: &str = "family,case,param,triangles,method,interior_pixels,\
 interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
 code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gouraud,adaptive_phong,\
+ms_1_thread_median,ms_2_threads_median,timed_adaptive_flat,timed_adaptive_gouraud,\
+timed_adaptive_phong";
+
+/// The header before the timed frame's adaptive shares were recorded
+/// (still read).
+const CSV_HEADER_WITHOUT_TIMED_SHARES: &str = "family,case,param,triangles,method,interior_pixels,\
+interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
+code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gouraud,adaptive_phong,\
 ms_1_thread_median,ms_2_threads_median";
 
 /// The header before the median times were recorded (still read).
@@ -158,9 +181,13 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
                 .map_or(String::new(), |v| format!("{v:.3}"))
         };
         let share = |i: usize| r.shares.map_or(String::new(), |s| format!("{:.4}", s[i]));
+        let timed_share = |i: usize| {
+            r.timed_shares
+                .map_or(String::new(), |s| format!("{:.4}", s[i]))
+        };
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{:.6e},{:.4},{},{:.5},{:.4},{:.2},{:.6},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{:.6e},{:.4},{},{:.5},{:.4},{:.2},{:.6},{},{},{},{},{},{},{},{},{},{}",
             r.family,
             r.case,
             r.param,
@@ -181,6 +208,9 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
             share(2),
             median(0),
             median(1),
+            timed_share(0),
+            timed_share(1),
+            timed_share(2),
         );
     }
     out
@@ -190,7 +220,8 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
 pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     let fields = match lines.next() {
-        Some(h) if h.trim() == CSV_HEADER => 20,
+        Some(h) if h.trim() == CSV_HEADER => 23,
+        Some(h) if h.trim() == CSV_HEADER_WITHOUT_TIMED_SHARES => 20,
         Some(h) if h.trim() == CSV_HEADER_WITHOUT_MEDIANS => 18,
         Some(h) if h.trim() == CSV_HEADER_WITHOUT_SHARES => 15,
         _ => return Err("unexpected CSV header".to_owned()),
@@ -216,7 +247,7 @@ pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
                 .filter(|&k| !f[k].trim().is_empty())
                 .map(num)
                 .collect::<Result<Vec<_>, _>>()?;
-            let ms_median = if fields == 20 {
+            let ms_median = if fields >= 20 {
                 [18, 19]
                     .into_iter()
                     .filter(|&k| !f[k].trim().is_empty())
@@ -227,6 +258,11 @@ pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
             };
             let shares = if fields >= 18 && !f[15].trim().is_empty() {
                 Some([num(15)?, num(16)?, num(17)?])
+            } else {
+                None
+            };
+            let timed_shares = if fields >= 23 && !f[20].trim().is_empty() {
+                Some([num(20)?, num(21)?, num(22)?])
             } else {
                 None
             };
@@ -249,6 +285,7 @@ pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
                 ms,
                 ms_median,
                 shares,
+                timed_shares,
             })
         })
         .collect()
@@ -503,19 +540,25 @@ fn peers<'a>(rows: &'a [Row], of: &'a Row, method: &'a str) -> impl Iterator<Ite
 /// goals of issue 6 checked against the sweep: faster than the fastest Phong
 /// point at least as accurate ("equal error"), more accurate than the most
 /// accurate Gouraud point at most as slow ("equal time"); 1-thread times.
-fn adaptive_section(rows: &[Row]) -> String {
+pub(crate) fn adaptive_section(rows: &[Row]) -> String {
     let mut out = String::from(
         "\n## The adaptive method against Phong and Gouraud\n\n\
-Shares: of the triangles adaptive decided in the accuracy render (those with a visible sample), \
-the flat / Gouraud / Phong split. Error: interior code RMSE; ms: 1 thread, 512², the fastest \
+Shares: of the triangles adaptive decided (those with a visible sample), the flat / Gouraud / \
+Phong split, first in the accuracy render (the frame the error is measured on), then in the \
+timed frame (512², 1 sample per pixel: the frame the ms are of). The route follows the \
+triangles' size in target pixels and a sampled estimate of what it saves, so the two frames \
+can take different routes: † marks a case whose timed frame lit every triangle per pixel \
+(Phong's image, through Phong's resolve) while its accuracy render did not, so its error and \
+its time are of different routes. Error: interior code RMSE; ms: 1 thread, 512², the fastest \
 of the point's frames. \
 \"Phong at equal error\": the fastest Phong point of the same family (a model: the same mesh) \
 whose error is at most adaptive's; \"Gouraud at equal time\": the most accurate Gouraud point \
 no slower than adaptive. A verdict is only as good as the times: see the load above.\n\n\
-| case | triangles | flat / Gouraud / Phong | adaptive error, ms | Phong error, ms | Gouraud error, ms | Phong at equal error | faster? | Gouraud at equal time | more accurate? |\n\
+| case | triangles | flat / Gouraud / Phong: accuracy render; timed frame | adaptive error, ms | Phong error, ms | Gouraud error, ms | Phong at equal error | faster? | Gouraud at equal time | more accurate? |\n\
 |---|---|---|---|---|---|---|---|---|---|\n",
     );
     let (mut faster, mut clearly_faster, mut sharper, mut timed) = (0, 0, 0, 0);
+    let mut differing = Vec::new();
     for r in rows.iter().filter(|r| r.method == "adaptive") {
         let error = r.metrics.interior_code_rmse;
         let point = |p: Option<&Row>| {
@@ -528,14 +571,24 @@ no slower than adaptive. A verdict is only as good as the times: see the load ab
             )
         };
         let same = |method: &str| rows.iter().find(|p| p.case == r.case && p.method == method);
-        let shares = r.shares.map_or("–".to_owned(), |s| {
-            format!(
-                "{:.0} / {:.0} / {:.0} %",
-                100.0 * s[0],
-                100.0 * s[1],
-                100.0 * s[2]
-            )
-        });
+        let percent = |shares: Option<[f64; 3]>| {
+            shares.map_or("–".to_owned(), |s| {
+                format!(
+                    "{:.0} / {:.0} / {:.0} %",
+                    100.0 * s[0],
+                    100.0 * s[1],
+                    100.0 * s[2]
+                )
+            })
+        };
+        let mut shares = percent(r.shares);
+        if r.timed_shares.is_some() {
+            let _ = write!(shares, "; {}", percent(r.timed_shares));
+        }
+        if r.timed_all_per_pixel() {
+            shares.push_str(" †");
+            differing.push(r.case.as_str());
+        }
         let (equal_error, equal_time) = match r.ms.first() {
             Some(&ms) => {
                 timed += 1;
@@ -599,6 +652,15 @@ no slower than adaptive. A verdict is only as good as the times: see the load ab
             "\nAdaptive is faster than Phong at equal error on {faster} of {timed} points (on \
 {clearly_faster} of them even its median frame beats Phong's fastest) and more accurate than \
 Gouraud at equal time on {sharper} of {timed}."
+        );
+    }
+    if !differing.is_empty() {
+        let _ = writeln!(
+            out,
+            "\n† The timed frame lit every triangle per pixel while the accuracy render split or \
+deferred it: {}. Their adaptive error is the accuracy render's route, their time Phong's resolve \
+plus the estimate.",
+            differing.join(", ")
         );
     }
     out

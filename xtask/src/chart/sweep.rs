@@ -389,6 +389,17 @@ pub(crate) fn render_options(protocol: Protocol) -> RenderOptions {
     }
 }
 
+/// The render options of a timed frame: `timing`'s size, 1 sample per
+/// pixel, everything else the renderer's default.
+pub(crate) fn timed_options(timing: &Timing) -> RenderOptions {
+    RenderOptions {
+        width: timing.size,
+        height: timing.size,
+        ssaa: 1,
+        ..RenderOptions::default()
+    }
+}
+
 /// One timed point: the fastest and the median of its frames (ms).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct FrameTime {
@@ -421,12 +432,7 @@ pub(crate) fn time_case(
     variants: &[Variant],
     timing: &Timing,
 ) -> Result<Vec<Vec<FrameTime>>, String> {
-    let options = RenderOptions {
-        width: timing.size,
-        height: timing.size,
-        ssaa: 1,
-        ..RenderOptions::default()
-    };
+    let options = timed_options(timing);
     let mut times = vec![Vec::with_capacity(timing.threads.len()); variants.len()];
     for &threads in &timing.threads {
         let pool = rayon::ThreadPoolBuilder::new()

@@ -154,6 +154,7 @@ fn csv_round_trips() {
         ms: vec![43.0, 22.5],
         ms_median: vec![44.5, 23.0],
         shares: None,
+        timed_shares: None,
     };
     let untimed = Row {
         ms: Vec::new(),
@@ -163,28 +164,97 @@ fn csv_round_trips() {
     let adaptive = Row {
         method: "adaptive".to_owned(),
         shares: Some([0.25, 0.625, 0.125]),
+        timed_shares: Some([0.0, 0.0, 1.0]),
         ..row.clone()
     };
     let rows = [row.clone(), untimed.clone(), adaptive.clone()];
+    assert!(adaptive.timed_all_per_pixel());
+    assert!(!row.timed_all_per_pixel());
     let parsed = from_csv(&to_csv(&rows)).expect("parses");
     assert_eq!(parsed, rows);
     assert!(from_csv("not,the,header\n").is_err());
-    // The older headers, without the medians (and without the shares),
-    // still read: the last 2 (5) fields of every line dropped.
+    // The older headers, without the timed frame's shares (3 fields), the
+    // medians (5) and the shares (8), still read: the last fields of every
+    // line dropped.
+    let old = |dropped: usize| -> String {
+        to_csv(std::slice::from_ref(&row))
+            .lines()
+            .map(|l| l.rsplitn(dropped + 1, ',').last().unwrap_or(l).to_owned() + "\n")
+            .collect()
+    };
+    assert_eq!(
+        from_csv(&old(3)).expect("old header parses"),
+        vec![row.clone()]
+    );
     let without_medians = Row {
         ms_median: Vec::new(),
         ..row.clone()
     };
-    for dropped in [2, 5] {
-        let old: String = to_csv(std::slice::from_ref(&row))
-            .lines()
-            .map(|l| l.rsplitn(dropped + 1, ',').last().unwrap_or(l).to_owned() + "\n")
-            .collect();
+    for dropped in [5, 8] {
         assert_eq!(
-            from_csv(&old).expect("old header parses"),
+            from_csv(&old(dropped)).expect("old header parses"),
             vec![without_medians.clone()]
         );
     }
+}
+
+/// The adaptive table says which frame its shares are of, and marks a case
+/// whose timed frame lit everything per pixel while its accuracy render
+/// did not (the frames' routes differ); a case whose two frames both split,
+/// or both lit everything per pixel, is not marked.
+#[test]
+fn the_adaptive_table_marks_a_timed_frame_of_another_route() {
+    let row = |case: &str, method: &str, shares, timed_shares| Row {
+        family: "model".to_owned(),
+        case: case.to_owned(),
+        param: 0,
+        triangles: 1816,
+        method: method.to_owned(),
+        metrics: Metrics::default(),
+        ms: vec![3.5],
+        ms_median: vec![3.6],
+        shares,
+        timed_shares,
+    };
+    let rows = [
+        row("taxi", "phong", None, None),
+        row(
+            "taxi",
+            "adaptive",
+            Some([0.65, 0.13, 0.22]),
+            Some([0.0, 0.0, 1.0]),
+        ),
+        row(
+            "torus",
+            "adaptive",
+            Some([0.14, 0.14, 0.72]),
+            Some([0.1, 0.1, 0.8]),
+        ),
+        row(
+            "fine",
+            "adaptive",
+            Some([0.0, 0.0, 1.0]),
+            Some([0.0, 0.0, 1.0]),
+        ),
+    ];
+    let table = super::report::adaptive_section(&rows);
+    let line = |case: &str| {
+        table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {case} |")))
+            .unwrap_or_else(|| panic!("no row for {case} in\n{table}"))
+            .to_owned()
+    };
+    assert!(
+        line("taxi").contains("65 / 13 / 22 %; 0 / 0 / 100 % †"),
+        "{table}"
+    );
+    assert!(
+        line("torus").contains("14 / 14 / 72 %; 10 / 10 / 80 % |"),
+        "{table}"
+    );
+    assert!(!line("fine").contains('†'), "{table}");
+    assert!(table.contains("per pixel while the accuracy render split or deferred it: taxi."));
 }
 
 #[test]
