@@ -151,22 +151,11 @@ code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gour
 ms_1_thread_median,ms_2_threads_median,timed_adaptive_flat,timed_adaptive_gouraud,\
 timed_adaptive_phong";
 
-/// The header before the timed frame's adaptive shares were recorded
-/// (still read).
-const CSV_HEADER_WITHOUT_TIMED_SHARES: &str = "family,case,param,triangles,method,interior_pixels,\
-interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
-code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gouraud,adaptive_phong,\
-ms_1_thread_median,ms_2_threads_median";
-
-/// The header before the median times were recorded (still read).
-const CSV_HEADER_WITHOUT_MEDIANS: &str = "family,case,param,triangles,method,interior_pixels,\
-interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
-code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads,adaptive_flat,adaptive_gouraud,adaptive_phong";
-
-/// The header before the adaptive shares were recorded (still read).
-const CSV_HEADER_WITHOUT_SHARES: &str = "family,case,param,triangles,method,interior_pixels,\
-interior_linear_rmse,interior_code_rmse,interior_code_max,interior_share_over_2,\
-code_rmse,psnr_db,mean_flip,ms_1_thread,ms_2_threads";
+/// The field counts of the headers [`from_csv`] reads: [`CSV_HEADER`] and
+/// the prefixes of it that earlier versions wrote (before the timed
+/// frame's adaptive shares, before the median times, before the adaptive
+/// shares).
+const READ_FIELD_COUNTS: [usize; 4] = [23, 20, 18, 15];
 
 /// The rows as CSV (times empty where not measured).
 pub(crate) fn to_csv(rows: &[Row]) -> String {
@@ -180,10 +169,8 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
                 .get(i)
                 .map_or(String::new(), |v| format!("{v:.3}"))
         };
-        let share = |i: usize| r.shares.map_or(String::new(), |s| format!("{:.4}", s[i]));
-        let timed_share = |i: usize| {
-            r.timed_shares
-                .map_or(String::new(), |s| format!("{:.4}", s[i]))
+        let share = |shares: Option<[f64; 3]>, i: usize| {
+            shares.map_or(String::new(), |s| format!("{:.4}", s[i]))
         };
         let _ = writeln!(
             out,
@@ -203,14 +190,14 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
             m.mean_flip,
             ms(0),
             ms(1),
-            share(0),
-            share(1),
-            share(2),
+            share(r.shares, 0),
+            share(r.shares, 1),
+            share(r.shares, 2),
             median(0),
             median(1),
-            timed_share(0),
-            timed_share(1),
-            timed_share(2),
+            share(r.timed_shares, 0),
+            share(r.timed_shares, 1),
+            share(r.timed_shares, 2),
         );
     }
     out
@@ -219,13 +206,15 @@ pub(crate) fn to_csv(rows: &[Row]) -> String {
 /// Parses [`to_csv`] output back (for the ratchet and the table).
 pub(crate) fn from_csv(text: &str) -> Result<Vec<Row>, String> {
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
-    let fields = match lines.next() {
-        Some(h) if h.trim() == CSV_HEADER => 23,
-        Some(h) if h.trim() == CSV_HEADER_WITHOUT_TIMED_SHARES => 20,
-        Some(h) if h.trim() == CSV_HEADER_WITHOUT_MEDIANS => 18,
-        Some(h) if h.trim() == CSV_HEADER_WITHOUT_SHARES => 15,
-        _ => return Err("unexpected CSV header".to_owned()),
-    };
+    let fields = lines
+        .next()
+        .map(str::trim)
+        .and_then(|h| {
+            let n = h.split(',').count();
+            (READ_FIELD_COUNTS.contains(&n) && CSV_HEADER.split(',').take(n).eq(h.split(',')))
+                .then_some(n)
+        })
+        .ok_or("unexpected CSV header")?;
     lines
         .enumerate()
         .map(|(i, line)| {
