@@ -75,15 +75,13 @@ pub(crate) fn run_sweep(plan: &Plan, root: &Path, verbose: bool) -> Result<Vec<R
         };
         for (variant, time) in VARIANTS.iter().zip(&times) {
             let frame = (variant.render)(&scene, &options);
-            // The timed frame's own shares: its route follows the triangles'
-            // size at the timing size, which can differ from the accuracy
-            // render's.
-            let timed_shares = match &plan.timing {
-                Some(timing) if frame.adaptive_counts.is_some() => {
-                    Row::shares_of(&(variant.render)(&scene, &sweep::timed_options(timing)))
-                }
-                _ => None,
-            };
+            // The timed frames' own shares: their route follows the
+            // triangles' size at the timing size, which can differ from the
+            // accuracy render's.
+            let timed_shares = time
+                .first()
+                .and_then(|t| t.adaptive_counts)
+                .map(Row::shares_of_counts);
             let metrics = measure(truth, &frame, &coverage)?;
             rows.push(Row {
                 family: case.family.to_owned(),

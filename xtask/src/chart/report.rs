@@ -42,10 +42,13 @@ pub(crate) struct Row {
 impl Row {
     /// The shares of `frame`'s adaptive counts, if it has them.
     pub fn shares_of(frame: &Frame) -> Option<[f64; 3]> {
-        frame.adaptive_counts.map(|counts| {
-            let total = counts.iter().sum::<u64>().max(1) as f64;
-            counts.map(|c| c as f64 / total)
-        })
+        frame.adaptive_counts.map(Row::shares_of_counts)
+    }
+
+    /// Adaptive's flat / Gouraud / Phong triangle counts as shares.
+    pub fn shares_of_counts(counts: [u64; 3]) -> [f64; 3] {
+        let total = counts.iter().sum::<u64>().max(1) as f64;
+        counts.map(|c| c as f64 / total)
     }
 
     /// Whether the timed frame lit every pixel per pixel (no triangle flat

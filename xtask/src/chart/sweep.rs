@@ -391,7 +391,7 @@ pub(crate) fn render_options(protocol: Protocol) -> RenderOptions {
 
 /// The render options of a timed frame: `timing`'s size, 1 sample per
 /// pixel, everything else the renderer's default.
-pub(crate) fn timed_options(timing: &Timing) -> RenderOptions {
+fn timed_options(timing: &Timing) -> RenderOptions {
     RenderOptions {
         width: timing.size,
         height: timing.size,
@@ -407,16 +407,23 @@ pub(crate) struct FrameTime {
     pub min: f64,
     /// The median frame: with `min`, the point's spread.
     pub median: f64,
+    /// The last timed frame's [`Frame::adaptive_counts`] (the same in every
+    /// frame: a decision does not depend on the thread count).
+    ///
+    /// [`Frame::adaptive_counts`]: lucerna_shading::Frame::adaptive_counts
+    pub adaptive_counts: Option<[u64; 3]>,
 }
 
 impl FrameTime {
-    /// The fastest and the median of `ms` (`None` when empty).
-    pub fn of(ms: &[f64]) -> Option<FrameTime> {
+    /// The fastest and the median of `ms` (`None` when empty), with the
+    /// frames' `adaptive_counts`.
+    pub fn of(ms: &[f64], adaptive_counts: Option<[u64; 3]>) -> Option<FrameTime> {
         let mut sorted = ms.to_vec();
         sorted.sort_by(f64::total_cmp);
         Some(FrameTime {
             min: *sorted.first()?,
             median: sorted[sorted.len() / 2],
+            adaptive_counts,
         })
     }
 }
@@ -444,20 +451,22 @@ pub(crate) fn time_case(
                 std::hint::black_box((variant.render)(scene, &options));
             }
             let mut samples = vec![Vec::with_capacity(timing.frames); variants.len()];
+            let mut counts = vec![None; variants.len()];
             for round in 0..timing.frames.max(1) {
                 for k in 0..variants.len() {
                     let index = (k + round) % variants.len();
                     let start = Instant::now();
                     let frame = (variants[index].render)(scene, &options);
                     let elapsed = start.elapsed().as_secs_f64() * 1e3;
-                    std::hint::black_box(frame);
+                    counts[index] = std::hint::black_box(frame).adaptive_counts;
                     samples[index].push(elapsed);
                 }
             }
-            samples
+            (samples, counts)
         });
-        for (per_variant, ms) in times.iter_mut().zip(&samples) {
-            per_variant.push(FrameTime::of(ms).ok_or("no frames timed")?);
+        let (samples, counts) = samples;
+        for ((per_variant, ms), &counts) in times.iter_mut().zip(&samples).zip(&counts) {
+            per_variant.push(FrameTime::of(ms, counts).ok_or("no frames timed")?);
         }
     }
     Ok(times)
