@@ -141,8 +141,8 @@ pub use rasterizer::Rasterizer;
 pub use setup::{GUARD_BAND_PX, MAX_TARGET_SIZE};
 pub use types::{
     ClipDepth, ClipVertex, CullMode, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader,
-    FrontFace, Interpolation, ProvokingVertex, ROW_LANES, RasterConfig, Resolve, RowWeights,
-    Visible, VisibleRow,
+    FrontFace, Interpolation, PrimitiveResolve, ProvokingVertex, ROW_LANES, RasterConfig, Resolve,
+    RowWeights, Visible, VisibleRow, Winner,
 };
 pub use varying::Varying;
 

@@ -17,7 +17,8 @@ use crate::setup::{
 };
 use crate::types::{
     ClipVertex, DepthTest, DrawStats, Fragment, FragmentRow, FragmentShader, Interpolation,
-    ProvokingVertex, ROW_LANES, RasterConfig, Resolve, RowWeights, Visible, VisibleRow,
+    PrimitiveResolve, ProvokingVertex, ROW_LANES, RasterConfig, Resolve, RowWeights, Visible,
+    VisibleRow, Winner,
 };
 use crate::varying::Varying;
 
@@ -858,6 +859,87 @@ impl Rasterizer {
         stats
     }
 
+    /// Deferred drawing for a stage with one value per primitive (flat
+    /// shading, ids): per tile, the visibility pass of
+    /// [`draw_deferred_x4`](Self::draw_deferred_x4), then one
+    /// [`PrimitiveResolve::resolve_primitives`] call with the tile's
+    /// distinct winning primitives (each primitive that is the nearest at
+    /// some pixel of the tile, once, in the row-major order of its first
+    /// such pixel), whose values are written to the pixels each is nearest
+    /// at; uncovered pixels get `background`. The same pixels as
+    /// `draw_deferred_x4` with a resolve that returns the value of
+    /// `(visible.triangle, visible.front_facing)`, without any barycentric,
+    /// depth or per-pixel call; the same for any thread count.
+    /// [`DrawStats::fragments_shaded`] counts the covered pixels.
+    pub fn draw_deferred_per_primitive<P: Copy + Send + Sync, R: PrimitiveResolve<P>>(
+        &self,
+        positions: &[Vec4],
+        triangles: &[[u32; 3]],
+        resolve: &R,
+        background: P,
+        target: &mut Buffer2d<P>,
+    ) -> DrawStats {
+        let (vp, built, mut stats) = match self.prepare(
+            Some((target.width(), target.height())),
+            positions.len(),
+            triangles,
+            |i| positions[i as usize],
+        ) {
+            Ok(prepared) => prepared,
+            Err(stats) => return stats,
+        };
+        let cfg = self.config;
+        stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
+            .into_par_iter()
+            .enumerate()
+            .map_init(
+                || {
+                    (
+                        vec![0.0f32; TILE_PIXELS],
+                        vec![NO_WINNER; TILE_PIXELS],
+                        Vec::<(u32, u32)>::new(),
+                        PerPrimitive::default(),
+                    )
+                },
+                |(depth, winner, refs, scratch), (t, mut rows)| {
+                    if tile_is_empty(&built.chunks, t) {
+                        for row in rows.iter_mut() {
+                            row.fill(background);
+                        }
+                        return 0;
+                    }
+                    depth.fill(cfg.clear_depth);
+                    winner.fill(NO_WINNER);
+                    refs.clear();
+                    let rect = tile_rect(&vp, t);
+                    // The visibility pass of `draw_deferred_x4`.
+                    with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |c, _, i, p| {
+                        let mut visit = Visibility {
+                            winner,
+                            id: refs.len() as u32,
+                            used: false,
+                        };
+                        raster_prim_lazy::<T, _>(
+                            p,
+                            &rect,
+                            &vp,
+                            self.rule,
+                            depth,
+                            cfg.depth_write,
+                            None,
+                            &mut visit,
+                        );
+                        if visit.used {
+                            refs.push((c, i));
+                        }
+                    }));
+                    scratch.resolve_tile(&built.chunks, refs, winner, resolve, background, &mut rows)
+                },
+            )
+            .sum();
+        stats
+    }
+
     /// A full-frame visibility buffer: the nearest triangle of every pixel
     /// (for tests, tools and ray-cast comparisons).
     pub fn visibility(
@@ -964,6 +1046,81 @@ fn resolve_tile<P: Copy, R: Resolve<P>>(
     }
     RUN_PRIMS.set(table.entries);
     count
+}
+
+/// The per-thread tables of [`Rasterizer::draw_deferred_per_primitive`]'s
+/// tile resolve, reused from tile to tile.
+struct PerPrimitive<P> {
+    /// By winner id + 1 (so `NO_WINNER` wraps to 0): the index of its value
+    /// in `values`; 0 (the background) for ids that won no pixel.
+    slot: Vec<u32>,
+    /// The tile's distinct winners.
+    winners: Vec<Winner>,
+    /// The background, then the value of each of `winners`.
+    values: Vec<P>,
+}
+
+impl<P> Default for PerPrimitive<P> {
+    fn default() -> Self {
+        PerPrimitive {
+            slot: Vec::new(),
+            winners: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+}
+
+impl<P: Copy> PerPrimitive<P> {
+    /// The resolve half of a per-primitive deferred tile: collects the
+    /// distinct winners of the tile's pixels, resolves them in one call and
+    /// writes each pixel its winner's value (or `background`); returns the
+    /// number of covered pixels.
+    fn resolve_tile<R: PrimitiveResolve<P>>(
+        &mut self,
+        chunks: &[Chunk],
+        refs: &[(u32, u32)],
+        winner: &[u32],
+        resolve: &R,
+        background: P,
+        rows: &mut [&mut [P]],
+    ) -> u64 {
+        self.slot.clear();
+        self.slot.resize(refs.len() + 1, 0);
+        self.winners.clear();
+        for (r, row) in rows.iter().enumerate() {
+            let start = r * TILE_W as usize;
+            let mut last = NO_WINNER;
+            for &id in &winner[start..start + row.len()] {
+                // Runs of one winner are common: its slot is set already.
+                if id == last {
+                    continue;
+                }
+                last = id;
+                let slot = &mut self.slot[id.wrapping_add(1) as usize];
+                if *slot == 0 && id != NO_WINNER {
+                    let (ci, pi) = refs[id as usize];
+                    let prim = chunks[ci as usize].prim(pi);
+                    self.winners.push(Winner {
+                        triangle: prim.triangle,
+                        front_facing: front_facing(&prim),
+                    });
+                    *slot = self.winners.len() as u32;
+                }
+            }
+        }
+        self.values.clear();
+        self.values.resize(self.winners.len() + 1, background);
+        resolve.resolve_primitives(&self.winners, &mut self.values[1..]);
+        let mut covered = 0u64;
+        for (r, row) in rows.iter_mut().enumerate() {
+            let start = r * TILE_W as usize;
+            for (out, &id) in row.iter_mut().zip(&winner[start..]) {
+                *out = self.values[self.slot[id.wrapping_add(1) as usize] as usize];
+                covered += u64::from(id != NO_WINNER);
+            }
+        }
+        covered
+    }
 }
 
 thread_local! {

@@ -519,6 +519,42 @@ where
     }
 }
 
+/// A primitive that is the nearest one at some pixel of a tile, as
+/// [`Rasterizer::draw_deferred_per_primitive`](crate::Rasterizer::draw_deferred_per_primitive)
+/// hands it to its [`PrimitiveResolve`] stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Winner {
+    /// Index of the triangle in the submitted triangle list
+    /// ([`Visible::triangle`] of its pixels).
+    pub triangle: u32,
+    /// Whether the triangle faces the viewer ([`Visible::front_facing`]).
+    pub front_facing: bool,
+}
+
+/// The resolve stage of
+/// [`Rasterizer::draw_deferred_per_primitive`](crate::Rasterizer::draw_deferred_per_primitive):
+/// one value per visible primitive, which every pixel it is nearest at gets.
+pub trait PrimitiveResolve<P>: Sync {
+    /// Writes `out[i]`, the pixel of `winners[i]`, for every `i`
+    /// (`out.len() == winners.len()`). The value must be a function of the
+    /// winner alone (its triangle and facing): a primitive visible in
+    /// several tiles is resolved once per tile, and the pieces of a clipped
+    /// triangle once each.
+    fn resolve_primitives(&self, winners: &[Winner], out: &mut [P]);
+}
+
+impl<P, F> PrimitiveResolve<P> for F
+where
+    F: Fn(&Winner) -> P + Sync,
+{
+    #[inline(always)]
+    fn resolve_primitives(&self, winners: &[Winner], out: &mut [P]) {
+        for (slot, winner) in out.iter_mut().zip(winners) {
+            *slot = self(winner);
+        }
+    }
+}
+
 /// Counters of one draw call.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct DrawStats {

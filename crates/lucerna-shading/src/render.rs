@@ -7,7 +7,9 @@
 //! chunks, materialising only what the method reads; (2) one draw call
 //! renders it. Flat lights each face the first time one of its fragments is
 //! shaded (an atomic per face caches the result, so a face is lit at most
-//! once and faces that produce no fragment are never lit); Gouraud
+//! once and faces that produce no fragment are never lit), or, where
+//! triangles are tiny, draws deferred and lights each tile's visible faces
+//! four at a time; Gouraud
 //! transforms and lights each (shared, welded) vertex once in one fused
 //! parallel pass straight into the rasterizer's vertices and interpolates
 //! the clamped colour; Phong uses the rasterizer's deferred mode, so every
@@ -21,8 +23,8 @@ use std::time::Instant;
 use glam::{BVec4A, Mat3, Mat4, Vec3, Vec4};
 use lucerna_mesh::{Aabb, Weighting};
 use lucerna_raster::{
-    Buffer2d, ClipVertex, Fragment, FragmentRow, FragmentShader, Interpolation, ROW_LANES,
-    RasterConfig, Rasterizer, Resolve, RowWeights, Varying, Visible, VisibleRow,
+    Buffer2d, ClipVertex, Fragment, FragmentRow, FragmentShader, Interpolation, PrimitiveResolve,
+    ROW_LANES, RasterConfig, Rasterizer, Resolve, RowWeights, Varying, Visible, VisibleRow, Winner,
 };
 use lucerna_reflection::{Light, Material, Specular, Vec3x4, shade, shade_x4, shade_x8};
 use rayon::prelude::*;
@@ -615,41 +617,42 @@ impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
     }
 }
 
-/// Flat through the deferred mode (tiny triangles): the face colour of
-/// each visible pixel's triangle, from the same per-face cells as the
-/// forward stage (a face's colour does not depend on which pixel asks).
-impl<S: PixelSink> Resolve<S::Pixel> for FlatShader<'_, '_, '_, S> {
-    // One colour per face: neither depth nor barycentrics are read.
-    #[inline(always)]
-    fn reads_depth(&self) -> bool {
-        false
-    }
+/// Flat through the deferred mode (tiny triangles), one colour per visible
+/// primitive ([`Rasterizer::draw_deferred_per_primitive`]): each tile's
+/// winning faces lit four at a time with [`shade_x4`] (lane `k` is `shade`
+/// of face `k` bit for bit, so each colour is
+/// [`face_color`](ShadeContext::face_color)'s) and encoded four at a time.
+/// No per-face cache: a face is lit once per tile it shows in, and faces
+/// that win no pixel are never lit.
+struct FlatFaces<'a, 'g, 'x, S> {
+    context: &'a ShadeContext<'g, 'x>,
+    sink: &'a S,
+}
 
+impl<S: PixelSink> PrimitiveResolve<S::Pixel> for FlatFaces<'_, '_, '_, S> {
     #[inline(always)]
-    fn reads_barycentrics(&self) -> bool {
-        false
-    }
-
-    #[inline(always)]
-    fn resolve(&self, _x: u32, _y: u32, visible: &Visible) -> S::Pixel {
-        let back = self.context.two_sided && !visible.front_facing;
-        let cell = &self.cells[visible.triangle as usize * self.sides + usize::from(back)];
-        self.sink
-            .cached(cell, || self.context.face_color(visible.triangle, back))
-    }
-
-    #[inline(always)]
-    fn resolve_row(&self, x: u32, y: u32, row: &VisibleRow, out: &mut [S::Pixel]) {
-        if row.one_triangle && row.mask != 0 {
-            let first = row.mask.trailing_zeros() as usize;
-            let pixel = self.resolve(x + first as u32, y, &row.visible(first));
-            store_lanes(row.mask, &[pixel; ROW_LANES], out);
-            return;
-        }
-        for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
-            if row.mask & (1 << k) != 0 {
-                *slot = self.resolve(x + k as u32, y, &row.visible(k));
+    fn resolve_primitives(&self, winners: &[Winner], out: &mut [S::Pixel]) {
+        let context = self.context;
+        let g = context.geometry;
+        let back = |w: &Winner| context.two_sided && !w.front_facing;
+        for (group, out) in winners.chunks(4).zip(out.chunks_mut(4)) {
+            let material = g.material_of_triangle(group[0].triangle);
+            if !g.share_material(group.iter().map(|w| w.triangle), material) {
+                for (slot, w) in out.iter_mut().zip(group) {
+                    *slot = self.sink.pixel(context.face_color(w.triangle, back(w)));
+                }
+                continue;
             }
+            // Short groups repeat their last face (lanes are independent).
+            let mut centroid = [Vec3::ZERO; 4];
+            let mut normal = [Vec3::ZERO; 4];
+            for k in 0..4 {
+                let w = &group[k.min(group.len() - 1)];
+                (centroid[k], normal[k]) = context.face_point(w.triangle, back(w));
+            }
+            let lit = context.lit_x4(material, centroid, normal);
+            let pixels = self.sink.pixels_x4(Vec3x4::from_array(lit));
+            out.copy_from_slice(&pixels[..out.len()]);
         }
     }
 }
@@ -1334,6 +1337,18 @@ impl ShadeContext<'_, '_> {
     /// Kept out of line: it runs once per face, not per fragment.
     #[inline(never)]
     pub(crate) fn face_color(&self, triangle: u32, back: bool) -> Vec3 {
+        let (centroid, normal) = self.face_point(triangle, back);
+        self.lit(
+            self.geometry.material_of_triangle(triangle),
+            centroid,
+            normal,
+        )
+    }
+
+    /// Flat's lighting inputs of a face: its centroid and its normal
+    /// (flipped when `back`).
+    #[inline(always)]
+    fn face_point(&self, triangle: u32, back: bool) -> (Vec3, Vec3) {
         let g = self.geometry;
         let [a, b, c] = g.triangles[triangle as usize].map(|i| i as usize);
         let (pa, pb, pc) = (
@@ -1348,8 +1363,7 @@ impl ShadeContext<'_, '_> {
             FlatNormal::Geometric => (pb - pa).cross(pc - pa).normalize_or_zero(),
         };
         let normal = if back { -normal } else { normal };
-        let centroid = (pa + pb + pc) / 3.0;
-        self.lit(g.material_of_triangle(triangle), centroid, normal)
+        ((pa + pb + pc) / 3.0, normal)
     }
 
     /// Phong: the interpolated (renormalised) normal lit at the
@@ -1670,6 +1684,23 @@ impl ShadeContext<'_, '_> {
         // itself), so the target only needs memory, not a first full-frame
         // write, and a reused target's old contents never show.
         match method {
+            Method::Flat if tiny_triangles(g.triangles.len(), target.as_slice().len()) => {
+                // Built with clip positions (`Geometry::build`).
+                debug_assert_eq!(g.clip.len(), g.vertex_count);
+                let start = Instant::now();
+                let faces = FlatFaces {
+                    context: self,
+                    sink,
+                };
+                rasterizer.draw_deferred_per_primitive(
+                    &g.clip,
+                    &g.triangles,
+                    &faces,
+                    clear,
+                    &mut target,
+                );
+                timings.raster_ms += ms_since(start);
+            }
             Method::Flat => {
                 let start = Instant::now();
                 let sides = if self.two_sided { 2 } else { 1 };
@@ -1686,15 +1717,9 @@ impl ShadeContext<'_, '_> {
                     cells: &cells,
                     sides,
                 };
-                if tiny_triangles(g.triangles.len(), target.as_slice().len()) {
-                    // Built with clip positions (`Geometry::build`).
-                    debug_assert_eq!(g.clip.len(), g.vertex_count);
-                    rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &shader, clear, &mut target);
-                } else {
-                    // Built with the world arrays (`Geometry::for_flat`).
-                    debug_assert_eq!(g.flat_vertices.len(), g.vertex_count);
-                    rasterizer.draw(&g.flat_vertices, &g.triangles, &shader, clear, &mut target);
-                }
+                // Built with the world arrays (`Geometry::for_flat`).
+                debug_assert_eq!(g.flat_vertices.len(), g.vertex_count);
+                rasterizer.draw(&g.flat_vertices, &g.triangles, &shader, clear, &mut target);
                 timings.raster_ms += ms_since(start);
             }
             Method::Gouraud => {
@@ -1791,6 +1816,15 @@ mod group_path_tests {
     impl<P, T: Resolve<P>> Resolve<P> for PerPixel<'_, T> {
         fn resolve(&self, x: u32, y: u32, visible: &Visible) -> P {
             self.0.resolve(x, y, visible)
+        }
+    }
+
+    /// A [`PrimitiveResolve`] from a function of the whole winner list.
+    struct Shifted<F>(F);
+
+    impl<P, F: Fn(&[Winner], &mut [P]) + Sync> PrimitiveResolve<P> for Shifted<F> {
+        fn resolve_primitives(&self, winners: &[Winner], out: &mut [P]) {
+            (self.0)(winners, out);
         }
     }
 
@@ -1946,29 +1980,41 @@ mod group_path_tests {
             clear,
             &mut b,
         );
-        // Deferred (tiny-triangle scenes), by rows and pixel by pixel: the
-        // forward pixels; a resolve that reads the next face's colour not.
-        let cells = || -> Vec<S::Cell> {
-            (0..g.triangles.len() * sides)
-                .map(|_| S::new_cell())
-                .collect()
+        // Deferred (tiny-triangle scenes), the faces of each tile lit four
+        // at a time: the forward pixels, also face by face through the
+        // per-pixel deferred draw; a resolve that gives each face its
+        // list neighbour's colour does not.
+        let faces = FlatFaces {
+            context: &context,
+            sink,
         };
-        let (cells_c, cells_d, cells_e) = (cells(), cells(), cells());
         let (mut c, mut d, mut e) = (target(), target(), target());
-        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &flat(&cells_c), clear, &mut c);
-        let per_pixel = PerPixel(&flat(&cells_d));
-        rasterizer.draw_deferred_x4(&g.clip, &g.triangles, &per_pixel, clear, &mut d);
-        let next_face = |x: u32, y: u32, v: &Visible| {
-            let shifted = Visible {
-                triangle: (v.triangle + 1) % g.triangles.len() as u32,
-                ..*v
+        rasterizer.draw_deferred_per_primitive(&g.clip, &g.triangles, &faces, clear, &mut c);
+        let per_face = |_: u32, _: u32, v: &Visible| {
+            let mut out = [clear];
+            let winner = Winner {
+                triangle: v.triangle,
+                front_facing: v.front_facing,
             };
-            flat(&cells_e).resolve(x, y, &shifted)
+            faces.resolve_primitives(&[winner], &mut out);
+            out[0]
         };
-        rasterizer.draw_deferred(&g.clip, &g.triangles, &next_face, clear, &mut e);
+        rasterizer.draw_deferred(&g.clip, &g.triangles, &per_face, clear, &mut d);
+        let neighbour = |winners: &[Winner], out: &mut [S::Pixel]| {
+            let mut shifted = winners.to_vec();
+            shifted.rotate_left(1);
+            faces.resolve_primitives(&shifted, out);
+        };
+        rasterizer.draw_deferred_per_primitive(
+            &g.clip,
+            &g.triangles,
+            &Shifted(neighbour),
+            clear,
+            &mut e,
+        );
         assert_ne!(e, a, "a face mix-up is caught");
         pair(c, a.clone(), "deferred flat");
-        pair(d, a.clone(), "deferred flat, per pixel");
+        pair(d, a.clone(), "deferred flat, face by face");
         pair(a, b, "flat");
 
         let phong = PhongResolve {

@@ -7,6 +7,7 @@ mod edges;
 mod outcode;
 mod packed;
 mod paths;
+mod per_primitive;
 mod reorder;
 mod resolve_rows;
 mod support;
