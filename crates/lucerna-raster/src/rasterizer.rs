@@ -34,6 +34,14 @@ pub struct Rasterizer {
     bounds: crate::raster::BoundsVariant,
     #[cfg(test)]
     later_ties_win: bool,
+    /// Test builds: [`draw_depth`](Rasterizer::draw_depth)'s batch size in
+    /// chunks ([`DEPTH_BATCH_CHUNKS`] unless a test sets another).
+    #[cfg(test)]
+    depth_batch_chunks: usize,
+    /// Test builds: a deliberately broken batched depth pass that clears a
+    /// tile again at every batch's visit instead of loading its depth.
+    #[cfg(test)]
+    depth_batch_forgets: bool,
     cache: Mutex<Cache>,
 }
 
@@ -53,6 +61,10 @@ impl Clone for Rasterizer {
             bounds: self.bounds,
             #[cfg(test)]
             later_ties_win: self.later_ties_win,
+            #[cfg(test)]
+            depth_batch_chunks: self.depth_batch_chunks,
+            #[cfg(test)]
+            depth_batch_forgets: self.depth_batch_forgets,
             cache: Mutex::default(),
         }
     }
@@ -101,6 +113,31 @@ fn split_tiles<'a, P>(buf: &'a mut [P], vp: &Viewport) -> Vec<Vec<&'a mut [P]>> 
     }
     tiles
 }
+
+/// The per-vertex pass of a draw call: every vertex projected into
+/// `projected` (resized to `vertex_count`), in parallel blocks.
+fn project_all(
+    projected: &mut Vec<ProjectedVertex>,
+    vertex_count: usize,
+    position: &(impl Fn(u32) -> Vec4 + Sync),
+    s: &SetupState,
+) {
+    // Every element is overwritten below, so a cached buffer of the
+    // right length is reused as it is (no clear pass).
+    projected.resize(vertex_count, ProjectedVertex::UNUSED);
+    const VERTEX_BLOCK: usize = 4096;
+    projected
+        .par_chunks_mut(VERTEX_BLOCK)
+        .enumerate()
+        .for_each(|(b, out)| project_vertices((b * VERTEX_BLOCK) as u32, out, position, s));
+}
+
+/// Chunks per batch of [`Rasterizer::draw_depth`]: 16 × 4096 triangles,
+/// about 2.6 MB of records, bin words and tile lists, so the tile pass
+/// reads what setup has just written while it is still in the cores'
+/// caches (2 MB of L2 per core here), and the same chunk allocations are
+/// reused batch after batch.
+pub(crate) const DEPTH_BATCH_CHUNKS: usize = 16;
 
 fn tile_rect(vp: &Viewport, t: usize) -> TileRect {
     let tx = (t % vp.tiles_x as usize) as u32;
@@ -320,6 +357,10 @@ impl Rasterizer {
             bounds: crate::raster::BoundsVariant::Sound,
             #[cfg(test)]
             later_ties_win: false,
+            #[cfg(test)]
+            depth_batch_chunks: DEPTH_BATCH_CHUNKS,
+            #[cfg(test)]
+            depth_batch_forgets: false,
             cache: Mutex::default(),
         }
     }
@@ -341,6 +382,17 @@ impl Rasterizer {
     #[cfg(test)]
     pub(crate) fn with_later_ties_win(mut self) -> Rasterizer {
         self.later_ties_win = true;
+        self
+    }
+
+    /// Test builds: the same rasterizer with [`draw_depth`](Self::draw_depth)
+    /// in batches of `chunks` chunks (`usize::MAX`: one batch, every tile
+    /// visited once), `forgets`: the broken variant that clears a tile at
+    /// every visit.
+    #[cfg(test)]
+    pub(crate) fn with_depth_batches(mut self, chunks: usize, forgets: bool) -> Rasterizer {
+        self.depth_batch_chunks = chunks;
+        self.depth_batch_forgets = forgets;
         self
     }
 
@@ -380,14 +432,7 @@ impl Rasterizer {
             ),
             Err(_) => (Vec::new(), Vec::new()),
         };
-        // Every element is overwritten below, so a cached buffer of the
-        // right length is reused as it is (no clear pass).
-        projected.resize(vertex_count, ProjectedVertex::UNUSED);
-        const VERTEX_BLOCK: usize = 4096;
-        projected
-            .par_chunks_mut(VERTEX_BLOCK)
-            .enumerate()
-            .for_each(|(b, out)| project_vertices((b * VERTEX_BLOCK) as u32, out, &position, &s));
+        project_all(&mut projected, vertex_count, &position, &s);
         chunks.resize_with(triangles.len().div_ceil(CHUNK), Chunk::default);
         chunks
             .par_iter_mut()
@@ -545,44 +590,111 @@ impl Rasterizer {
     /// Depth only (a z pre-pass or shadow map): every pixel's depth is
     /// cleared to [`RasterConfig::clear_depth`], then the triangles are
     /// drawn. `fragments_shaded` stays 0 (there is no fragment stage).
+    ///
+    /// Set up and drawn in batches of 16 chunks (64k triangles): each
+    /// batch's chunks are set up in parallel, then every tile they touch is
+    /// drawn in parallel, its depth carried from batch to batch in `depth`
+    /// itself (cleared at a tile's first visit, loaded at later ones), so
+    /// each tile still sees its primitives in submission order.
     pub fn draw_depth(
         &self,
         positions: &[Vec4],
         triangles: &[[u32; 3]],
         depth: &mut Buffer2d<f32>,
     ) -> DrawStats {
-        let (vp, built, stats) = match self.prepare(
-            Some((depth.width(), depth.height())),
-            positions.len(),
-            triangles,
-            |i| positions[i as usize],
-        ) {
-            Ok(prepared) => prepared,
-            Err(stats) => return stats,
+        let mut stats = DrawStats {
+            triangles_submitted: triangles.len() as u64,
+            ..DrawStats::default()
         };
+        let Some(vp) = Viewport::new(depth.width(), depth.height()) else {
+            stats.triangles_culled = stats.triangles_submitted;
+            return stats;
+        };
+        let s = self.setup_state(vp);
+        let position = |i: u32| positions[i as usize];
+        let (mut projected, mut chunks) = match self.cache.lock() {
+            Ok(mut cache) => (
+                std::mem::take(&mut cache.projected),
+                std::mem::take(&mut cache.chunks),
+            ),
+            Err(_) => (Vec::new(), Vec::new()),
+        };
+        project_all(&mut projected, positions.len(), &position, &s);
+        #[cfg(test)]
+        let batch = self.depth_batch_chunks;
+        #[cfg(not(test))]
+        let batch = DEPTH_BATCH_CHUNKS;
+        let batch_triangles = batch.saturating_mul(CHUNK);
+        // Only one batch of chunks is live; the cache keeps any more that an
+        // earlier draw call allocated (not truncated, for the next one).
+        let live_chunks = triangles.len().div_ceil(CHUNK).min(batch);
+        if chunks.len() < live_chunks {
+            chunks.resize_with(live_chunks, Chunk::default);
+        }
         let clear_depth = self.config.clear_depth;
         let cfg = self.config;
-        split_tiles(depth.as_mut_slice(), &vp)
-            .into_par_iter()
-            .enumerate()
-            .for_each_init(
-                || vec![clear_depth; TILE_PIXELS],
-                |tile, (t, mut rows)| {
-                    if tile_is_empty(&built.chunks, t) {
-                        for row in rows.iter_mut() {
-                            row.fill(clear_depth);
+        let mut tiles = split_tiles(depth.as_mut_slice(), &vp);
+        // Whether a tile's depth in `depth` is its own yet (drawn by an
+        // earlier batch) or still to be cleared.
+        let mut drawn = vec![false; tiles.len()];
+        for (b, tris) in triangles.chunks(batch_triangles).enumerate() {
+            let live = &mut chunks[..tris.len().div_ceil(CHUNK)];
+            let first = b * batch_triangles;
+            live.par_iter_mut()
+                .zip(tris.par_chunks(CHUNK))
+                .enumerate()
+                .for_each(|(i, (chunk, tris))| {
+                    build_chunk(chunk, &s, first + i * CHUNK, tris, &projected, &position)
+                });
+            for c in live.iter() {
+                stats.triangles_culled += c.culled;
+                stats.triangles_clipped += c.clipped;
+            }
+            let live = &*live;
+            tiles
+                .par_iter_mut()
+                .zip(drawn.par_iter_mut())
+                .enumerate()
+                .for_each_init(
+                    || vec![clear_depth; TILE_PIXELS],
+                    |tile, (t, (rows, drawn))| {
+                        if tile_is_empty(live, t) {
+                            return;
                         }
-                        return;
-                    }
-                    tile.fill(clear_depth);
-                    let rect = tile_rect(&vp, t);
-                    // The depth test is dispatched once per tile, not per primitive.
-                    with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |_, _, _, p| {
-                        raster_prim_lazy::<T, _>(p, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll);
-                    }));
-                    store_tile(&mut rows, tile);
-                },
-            );
+                        #[cfg(test)]
+                        let reload = *drawn && !self.depth_batch_forgets;
+                        #[cfg(not(test))]
+                        let reload = *drawn;
+                        if reload {
+                            load_tile(rows, tile);
+                        } else {
+                            tile.fill(clear_depth);
+                        }
+                        *drawn = true;
+                        let rect = tile_rect(&vp, t);
+                        // The depth test is dispatched once per tile, not per primitive.
+                        with_depth_test!(cfg.depth_test, T => for_each_prim(live, t, |_, _, _, p| {
+                            raster_prim_lazy::<T, _>(p, &rect, &vp, self.rule, tile, cfg.depth_write, None, KeepAll);
+                        }));
+                        store_tile(rows, tile);
+                    },
+                );
+        }
+        // Tiles no primitive touched keep the clear value.
+        tiles
+            .par_iter_mut()
+            .zip(drawn)
+            .filter(|(_, drawn)| !drawn)
+            .for_each(|(rows, _)| {
+                for row in rows.iter_mut() {
+                    row.fill(clear_depth);
+                }
+            });
+        drop(Built {
+            cache: &self.cache,
+            projected,
+            chunks,
+        });
         stats
     }
 

@@ -1,5 +1,6 @@
 //! Unit tests that need crate internals (the deliberately broken edge rules).
 
+mod batches;
 mod binning;
 mod bounds;
 mod depth;
