@@ -10,7 +10,9 @@
 //! discards). A deferred mode ([`Rasterizer::draw_deferred`]) first finds the
 //! nearest triangle of every pixel and then calls a resolve function exactly
 //! once per covered pixel, with perspective-correct barycentrics
-//! ([`Visible`]).
+//! ([`Visible`]); [`Rasterizer::draw_deferred_per_primitive`] instead
+//! resolves each tile's visible primitives in one call ([`Winner`]s, one
+//! value each, for stages with one value per triangle such as flat shading).
 //!
 //! # What it is not
 //!

@@ -2257,6 +2257,92 @@ mod group_path_tests {
         assert!(differ > 1000, "{differ}");
     }
 
+    /// [`FlatFaces`] on random winner lists (fixed seed: random faces of
+    /// two objects with two materials, random facings, lengths that leave
+    /// short and mixed-material groups) against the scalar per-face colour,
+    /// one-sided and two-sided, both face normals, every sink; lanes taken
+    /// in the wrong order are caught.
+    #[test]
+    fn flat_faces_are_the_scalar_face_colours() {
+        fn check_faces<S: PixelSink>(sink: &S)
+        where
+            S::Pixel: PartialEq + std::fmt::Debug,
+        {
+            let scene = scene();
+            let camera = scene.camera.unwrap();
+            let geometry = Geometry::build(&scene, &camera, 1.5);
+            let count = geometry.triangles.len() as u64;
+            let mut state = 0x9e37_79b9_7f4a_7c15u64;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state
+            };
+            let (mut mixed, mut lists) = (0, 0);
+            for two_sided in [false, true] {
+                for flat_normal in [FlatNormal::VertexMean, FlatNormal::Geometric] {
+                    let context = ShadeContext {
+                        geometry: &geometry,
+                        lights: &scene.lights,
+                        specular: Specular::default(),
+                        eye: camera.eye,
+                        two_sided,
+                        flat_normal,
+                        normals: NormalInterpolation::Renormalize,
+                        tolerance_codes: 1.0,
+                        encoding: Encoding::Linear,
+                    };
+                    let faces = FlatFaces {
+                        context: &context,
+                        sink,
+                    };
+                    for _ in 0..200 {
+                        let len = 1 + (next() % 13) as usize;
+                        // Runs of one object with a chance of the other's.
+                        let base = next() % count;
+                        let winners: Vec<Winner> = (0..len)
+                            .map(|_| {
+                                let r = next();
+                                let t = if r % 5 == 0 {
+                                    next() % count
+                                } else {
+                                    (base + r % 40) % count
+                                };
+                                Winner {
+                                    triangle: t as u32,
+                                    front_facing: r & 64 != 0,
+                                }
+                            })
+                            .collect();
+                        let m = |w: &Winner| geometry.material_of_triangle(w.triangle) as *const _;
+                        mixed += usize::from(winners.iter().any(|w| m(w) != m(&winners[0])));
+                        lists += 1;
+                        let expected: Vec<S::Pixel> = winners
+                            .iter()
+                            .map(|w| {
+                                let back = two_sided && !w.front_facing;
+                                sink.pixel(context.face_color(w.triangle, back))
+                            })
+                            .collect();
+                        let mut got = vec![sink.pixel(Vec3::ZERO); len];
+                        faces.resolve_primitives(&winners, &mut got);
+                        assert_eq!(got, expected, "{two_sided} {flat_normal:?} {winners:?}");
+                        if len > 1 && expected.iter().any(|p| *p != expected[0]) {
+                            // Negative: the lanes rotated by one are caught.
+                            got.rotate_left(1);
+                            assert_ne!(got, expected);
+                        }
+                    }
+                }
+            }
+            assert!(mixed > 50 && mixed < lists - 50, "{mixed} of {lists} mixed");
+        }
+        check_faces(&Encoded(Encoding::Srgb));
+        check_faces(&Encoded(Encoding::Linear));
+        check_faces(&LinearSink);
+    }
+
     #[test]
     fn a_lane_mix_up_is_caught() {
         // Negative test: a Gouraud row that takes its lanes in the wrong
