@@ -45,12 +45,24 @@ pub struct Rasterizer {
     cache: Mutex<Cache>,
 }
 
-/// Reusable allocations of the setup and binning stages.
+/// Reusable allocations of the setup and binning stages, and of the
+/// per-tile row lists ([`TileRows`]).
 #[derive(Default)]
 struct Cache {
     projected: Vec<ProjectedVertex>,
     chunks: Vec<Chunk>,
+    tile_rows: Vec<Vec<RowSlot>>,
 }
+
+/// The allocation of a `Vec<&mut [P]>` kept between draw calls with its
+/// borrows gone: a type of the same size and alignment as `&mut [P]` (a
+/// pointer and a length, whatever `P`), so that the standard library's
+/// in-place `collect` hands the allocation over in both directions
+/// ([`TileRows`]). Where it does not, a draw call allocates, as before.
+type RowSlot = [usize; 2];
+
+/// Row lists kept in the cache at most (a draw call uses one or two).
+const ROW_LISTS_KEPT: usize = 4;
 
 impl Clone for Rasterizer {
     fn clone(&self) -> Rasterizer {
@@ -100,18 +112,83 @@ impl Drop for Built<'_> {
     }
 }
 
-/// Splits a row-major frame into per-tile lists of row segments.
-fn split_tiles<'a, P>(buf: &'a mut [P], vp: &Viewport) -> Vec<Vec<&'a mut [P]>> {
-    let mut tiles: Vec<Vec<&'a mut [P]>> = (0..vp.tile_count())
-        .map(|_| Vec::with_capacity(TILE_H as usize))
-        .collect();
-    for (y, row) in buf.chunks_mut(vp.width as usize).enumerate() {
-        let base = (y / TILE_H as usize) * vp.tiles_x as usize;
-        for (tx, seg) in row.chunks_mut(TILE_W as usize).enumerate() {
-            tiles[base + tx].push(seg);
+/// The per-tile lists of row segments of one target, in storage that goes
+/// back to the rasterizer's cache when dropped (no allocation per draw
+/// call once the cache holds one of the right size).
+struct TileRows<'c, 'a, P> {
+    cache: &'c Mutex<Cache>,
+    rows: Vec<&'a mut [P]>,
+}
+
+impl<'c, 'a, P> TileRows<'c, 'a, P> {
+    /// Empty lists on a cached allocation (a fresh one if none is kept).
+    fn new(cache: &'c Mutex<Cache>) -> TileRows<'c, 'a, P> {
+        let kept = cache
+            .lock()
+            .ok()
+            .and_then(|mut c| c.tile_rows.pop())
+            .unwrap_or_default();
+        TileRows {
+            cache,
+            // Empty: no element is converted, only the allocation moves.
+            rows: kept.into_iter().filter_map(|_| None).collect(),
         }
     }
-    tiles
+
+    /// Splits a row-major frame into per-tile lists of row segments: item
+    /// `t` of the returned iterator is tile `t`'s rows, top to bottom (the
+    /// tiles in row-major order).
+    fn split<'s>(
+        &'s mut self,
+        buf: &'a mut [P],
+        vp: &Viewport,
+    ) -> impl IndexedParallelIterator<Item = &'s mut [&'a mut [P]]> + use<'s, 'a, P>
+    where
+        P: Send,
+    {
+        split_tiles(&mut self.rows, buf, vp)
+    }
+}
+
+impl<P> Drop for TileRows<'_, '_, P> {
+    fn drop(&mut self) {
+        let rows = std::mem::take(&mut self.rows);
+        let slots: Vec<RowSlot> = rows.into_iter().filter_map(|_| None).collect();
+        if let Ok(mut cache) = self.cache.lock()
+            && cache.tile_rows.len() < ROW_LISTS_KEPT
+        {
+            cache.tile_rows.push(slots);
+        }
+    }
+}
+
+/// Splits a row-major frame into per-tile lists of row segments, stored
+/// tile after tile in `rows` (cleared first): every tile of a band of
+/// [`TILE_H`] pixel rows has the band's row count, so the lists are the
+/// chunks of that size, full bands first, then the last band.
+pub(crate) fn split_tiles<'s, 'a, P: Send>(
+    rows: &'s mut Vec<&'a mut [P]>,
+    buf: &'a mut [P],
+    vp: &Viewport,
+) -> impl IndexedParallelIterator<Item = &'s mut [&'a mut [P]]> + use<'s, 'a, P> {
+    let (width, tile_h) = (vp.width as usize, TILE_H as usize);
+    let (height, tiles_x) = (vp.height as usize, vp.tiles_x as usize);
+    rows.clear();
+    rows.resize_with(height * tiles_x, Default::default);
+    for (y, row) in buf.chunks_mut(width).enumerate() {
+        let band = y / tile_h;
+        let band_h = tile_h.min(height - band * tile_h);
+        let first = band * tile_h * tiles_x + y % tile_h;
+        for (tx, seg) in row.chunks_mut(TILE_W as usize).enumerate() {
+            rows[first + tx * band_h] = seg;
+        }
+    }
+    let full = (vp.height as usize / tile_h) * tile_h * vp.tiles_x as usize;
+    let last_h = (vp.height as usize % tile_h).max(1);
+    let full = full.min(rows.len());
+    let (head, tail) = rows.split_at_mut(full);
+    head.par_chunks_mut(tile_h)
+        .chain(tail.par_chunks_mut(last_h))
 }
 
 /// The per-vertex pass of a draw call: every vertex projected into
@@ -213,15 +290,34 @@ struct ShadeVisitor<'a, 'b, V, P, S> {
     shader: &'a S,
     colour: &'a mut [&'b mut [P]],
     count: &'a mut u64,
+    /// [`FragmentShader::primitive_pixel`], asked at the first fragment.
+    pixel: Option<Option<P>>,
 }
 
-impl<V, P, S> ShadeVisitor<'_, '_, V, P, S> {
+impl<V, P: Copy, S: FragmentShader<V, P>> ShadeVisitor<'_, '_, V, P, S> {
     #[inline(always)]
     fn weights(&mut self) -> Weights {
         let (p, clips, w) = (self.prim, self.clips, self.original_w);
         *self
             .weights
             .get_or_insert_with(|| Weights::new(p, clips, w))
+    }
+
+    /// The primitive's one pixel, if the shader promises one.
+    #[inline(always)]
+    fn pixel(&mut self) -> Option<P> {
+        if !S::PRIMITIVE_PIXEL {
+            return None;
+        }
+        // A match, not `get_or_insert_with`: that was left out of line.
+        match self.pixel {
+            Some(pixel) => pixel,
+            None => {
+                let pixel = self.shader.primitive_pixel(self.prim.triangle, self.front);
+                self.pixel = Some(pixel);
+                pixel
+            }
+        }
     }
 }
 
@@ -233,6 +329,10 @@ impl<V: Varying, P: Copy, S: FragmentShader<V, P>> Visit for &mut ShadeVisitor<'
         // with debug assertions).
         debug_assert_eq!(edges, self.edges.at_pixel(x, y));
         *self.count += 1;
+        if let Some(c) = self.pixel() {
+            self.colour[idx / TILE_W as usize][idx % TILE_W as usize] = c;
+            return true;
+        }
         let varying = if self.interpolate {
             V::weighted_sum(
                 self.values,
@@ -262,6 +362,21 @@ impl<V: Varying, P: Copy, S: FragmentShader<V, P>> Visit for &mut ShadeVisitor<'
     fn row(&mut self, r: &RowSamples) -> u8 {
         debug_assert_eq!(r.edges(0), self.edges.at_pixel(r.x, r.y));
         *self.count += u64::from(lane_count(r.mask));
+        if let Some(c) = self.pixel() {
+            let out = &mut self.colour[r.idx / TILE_W as usize][r.idx % TILE_W as usize..];
+            if r.mask == 0xff
+                && let Some(out) = out.get_mut(..ROW_LANES)
+            {
+                out.fill(c);
+            } else {
+                for (k, slot) in out.iter_mut().enumerate().take(ROW_LANES) {
+                    if r.mask & (1 << k) != 0 {
+                        *slot = c;
+                    }
+                }
+            }
+            return r.mask;
+        }
         let row = if self.interpolate {
             let lanes = r.edge_lanes_f32(self.edges.small);
             // The i32 lane stepping must convert exactly the i64 values at
@@ -368,6 +483,18 @@ impl Rasterizer {
     /// The fixed-function state.
     pub fn config(&self) -> &RasterConfig {
         &self.config
+    }
+
+    /// Test builds: the address and capacity of every row list the cache
+    /// holds.
+    #[cfg(test)]
+    pub(crate) fn cached_row_lists(&self) -> Vec<(usize, usize)> {
+        let cache = self.cache.lock().expect("cache");
+        cache
+            .tile_rows
+            .iter()
+            .map(|v| (v.as_ptr() as usize, v.capacity()))
+            .collect()
     }
 
     /// Test builds: the same rasterizer with a deliberately broken edge rule.
@@ -501,12 +628,13 @@ impl Rasterizer {
             Err(stats) => return stats,
         };
         let clear_depth = self.config.clear_depth;
-        stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
-            .into_par_iter()
+        let mut tiles = TileRows::new(&self.cache);
+        stats.fragments_shaded = tiles
+            .split(target.as_mut_slice(), &vp)
             .enumerate()
             .map_init(
                 || (vec![clear_depth; TILE_PIXELS], Vec::new()),
-                |(depth, ranks), (t, mut rows)| {
+                |(depth, ranks), (t, rows)| {
                     // Colour is written straight into the target's rows (no
                     // tile-local copy to store back); depth stays tile-local.
                     for row in rows.iter_mut() {
@@ -523,7 +651,7 @@ impl Rasterizer {
                         vertices,
                         triangles,
                         shader,
-                        &mut rows,
+                        rows,
                         depth,
                         Some(ranks),
                     )
@@ -558,16 +686,16 @@ impl Rasterizer {
         if target.as_slice().is_empty() {
             return stats;
         }
-        let colour_tiles = split_tiles(target.as_mut_slice(), &vp);
-        let depth_tiles = split_tiles(depth.as_mut_slice(), &vp);
+        let (mut colour_tiles, mut depth_tiles) =
+            (TileRows::new(&self.cache), TileRows::new(&self.cache));
         stats.fragments_shaded = colour_tiles
-            .into_par_iter()
-            .zip(depth_tiles)
+            .split(target.as_mut_slice(), &vp)
+            .zip(depth_tiles.split(depth.as_mut_slice(), &vp))
             .enumerate()
             .map_init(
                 || vec![0.0f32; TILE_PIXELS],
-                |depth, (t, (mut colour_rows, mut depth_rows))| {
-                    load_tile(&depth_rows, depth);
+                |depth, (t, (colour_rows, depth_rows))| {
+                    load_tile(depth_rows, depth);
                     let n = self.shade_tile(
                         &built.chunks,
                         t,
@@ -575,11 +703,11 @@ impl Rasterizer {
                         vertices,
                         triangles,
                         shader,
-                        &mut colour_rows,
+                        colour_rows,
                         depth,
                         None,
                     );
-                    store_tile(&mut depth_rows, depth);
+                    store_tile(depth_rows, depth);
                     n
                 },
             )
@@ -633,7 +761,9 @@ impl Rasterizer {
         }
         let clear_depth = self.config.clear_depth;
         let cfg = self.config;
-        let mut tiles = split_tiles(depth.as_mut_slice(), &vp);
+        let mut tile_rows = TileRows::new(&self.cache);
+        // Kept across the batches (one small vector of the tiles' lists).
+        let mut tiles: Vec<_> = tile_rows.split(depth.as_mut_slice(), &vp).collect();
         // Whether a tile's depth in `depth` is its own yet (drawn by an
         // earlier batch) or still to be cleared.
         let mut drawn = vec![false; tiles.len()];
@@ -790,6 +920,7 @@ impl Rasterizer {
                     shader,
                     colour: &mut *colour,
                     count: &mut count,
+                    pixel: None,
                 };
                 raster_prim::<T, _>(
                     p,
@@ -907,8 +1038,9 @@ impl Rasterizer {
             Err(stats) => return stats,
         };
         let cfg = self.config;
-        stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
-            .into_par_iter()
+        let mut tiles = TileRows::new(&self.cache);
+        stats.fragments_shaded = tiles
+            .split(target.as_mut_slice(), &vp)
             .enumerate()
             .map_init(
                 || {
@@ -918,7 +1050,7 @@ impl Rasterizer {
                         Vec::<(u32, u32)>::new(),
                     )
                 },
-                |(depth, winner, refs), (t, mut rows)| {
+                |(depth, winner, refs), (t, rows)| {
                     if tile_is_empty(&built.chunks, t) {
                         for row in rows.iter_mut() {
                             row.fill(background);
@@ -963,7 +1095,7 @@ impl Rasterizer {
                         triangles,
                         resolve,
                         background,
-                        &mut rows,
+                        rows,
                     )
                 },
             )
@@ -1001,8 +1133,9 @@ impl Rasterizer {
             Err(stats) => return stats,
         };
         let cfg = self.config;
-        stats.fragments_shaded = split_tiles(target.as_mut_slice(), &vp)
-            .into_par_iter()
+        let mut tiles = TileRows::new(&self.cache);
+        stats.fragments_shaded = tiles
+            .split(target.as_mut_slice(), &vp)
             .enumerate()
             .map_init(
                 || {
@@ -1013,7 +1146,7 @@ impl Rasterizer {
                         PerPrimitive::default(),
                     )
                 },
-                |(depth, winner, refs, scratch), (t, mut rows)| {
+                |(depth, winner, refs, scratch), (t, rows)| {
                     if tile_is_empty(&built.chunks, t) {
                         for row in rows.iter_mut() {
                             row.fill(background);
@@ -1045,7 +1178,7 @@ impl Rasterizer {
                             refs.push((c, i));
                         }
                     }));
-                    scratch.resolve_tile(&built.chunks, refs, winner, resolve, background, &mut rows)
+                    scratch.resolve_tile(&built.chunks, refs, winner, resolve, background, rows)
                 },
             )
             .sum();

@@ -304,6 +304,27 @@ pub trait FragmentShader<V, P>: Sync {
     /// Shades one fragment.
     fn shade(&self, fragment: &Fragment<V>) -> Option<P>;
 
+    /// `true`: the rasterizer asks [`primitive_pixel`](Self::primitive_pixel)
+    /// (default `false`: it never does, and carries no test for it in its
+    /// per-row loop).
+    const PRIMITIVE_PIXEL: bool = false;
+
+    /// The pixel of every fragment of triangle `triangle` with facing
+    /// `front_facing`, when it depends on nothing else (flat shading's face
+    /// colour): `Some(p)` promises that [`shade`](Self::shade) and
+    /// [`shade_row`](Self::shade_row) would give `p` for each such fragment
+    /// and never discard one. The rasterizer then stores `p` without
+    /// calling them: with [`PRIMITIVE_PIXEL`](Self::PRIMITIVE_PIXEL) set, it
+    /// asks once per primitive and tile, at the first fragment that passes
+    /// the depth test there (a primitive with none is never asked). `None`
+    /// (the default): no promise, every fragment goes to `shade` /
+    /// `shade_row`.
+    #[inline(always)]
+    fn primitive_pixel(&self, triangle: u32, front_facing: bool) -> Option<P> {
+        let _ = (triangle, front_facing);
+        None
+    }
+
     /// Shades the fragments of one [`FragmentRow`]: for every lane `k` in
     /// `row.mask`, writes `out[k]` (unless it discards) and sets bit `k` of
     /// the returned mask; lanes outside `row.mask` must be left alone.

@@ -605,6 +605,22 @@ impl<S: PixelSink> FragmentShader<(), S::Pixel> for FlatShader<'_, '_, '_, S> {
         )
     }
 
+    /// Asks for the face's pixel once per primitive and tile.
+    const PRIMITIVE_PIXEL: bool = true;
+
+    /// The face's pixel: what [`shade`](Self::shade) gives every fragment of
+    /// the triangle with that facing, so the rasterizer stores it without
+    /// a look-up per row.
+    #[inline(always)]
+    fn primitive_pixel(&self, triangle: u32, front_facing: bool) -> Option<S::Pixel> {
+        let back = self.context.two_sided && !front_facing;
+        let cell = &self.cells[triangle as usize * self.sides + usize::from(back)];
+        Some(
+            self.sink
+                .cached(cell, || self.context.face_color(triangle, back)),
+        )
+    }
+
     /// One face, one pixel: looked up once for the whole row.
     #[inline(always)]
     fn shade_row(&self, row: &FragmentRow<()>, out: &mut [S::Pixel]) -> u8 {

@@ -12,5 +12,6 @@ mod per_primitive;
 mod reorder;
 mod resolve_rows;
 mod support;
+mod tile_rows;
 mod tiny;
 mod watertight;

@@ -7,8 +7,8 @@ use glam::{Vec3, Vec4};
 use super::support::{Rng, random_centre, random_varying, random_vertex};
 use crate::raster::EdgeRule;
 use crate::{
-    Buffer2d, ClipVertex, CullMode, DepthTest, Fragment, Interpolation, RasterConfig, Rasterizer,
-    Visible,
+    Buffer2d, ClipVertex, CullMode, DepthTest, Fragment, FragmentShader, Interpolation,
+    RasterConfig, Rasterizer, Visible,
 };
 
 /// Random triangles in perspective: small (a few px), medium, large (well
@@ -166,4 +166,94 @@ fn deferred_depth_is_the_nearest_forward_fragments_depth() {
             assert_eq!(forward, deferred, "seed {seed}, depth_write {depth_write}");
         }
     }
+}
+
+/// A shader whose pixel is its fragment's triangle and facing, promised
+/// per primitive ([`FragmentShader::primitive_pixel`]) when `promise`;
+/// `broken`: the promise names the next triangle.
+struct Faces<const ORDER_FREE: bool> {
+    promise: bool,
+    broken: bool,
+}
+
+impl<const ORDER_FREE: bool> FragmentShader<Vec4, Option<(u32, bool)>> for Faces<ORDER_FREE> {
+    const ORDER_FREE: bool = ORDER_FREE;
+    const PRIMITIVE_PIXEL: bool = true;
+
+    fn shade(&self, f: &Fragment<Vec4>) -> Option<Option<(u32, bool)>> {
+        Some(Some((f.triangle, f.front_facing)))
+    }
+
+    fn primitive_pixel(&self, triangle: u32, front_facing: bool) -> Option<Option<(u32, bool)>> {
+        self.promise
+            .then_some(Some((triangle + u32::from(self.broken), front_facing)))
+    }
+}
+
+/// [`Faces`] with `PRIMITIVE_PIXEL` left `false`.
+struct Unasked<const ORDER_FREE: bool>(Faces<ORDER_FREE>);
+
+impl<const ORDER_FREE: bool> FragmentShader<Vec4, Option<(u32, bool)>> for Unasked<ORDER_FREE> {
+    const ORDER_FREE: bool = ORDER_FREE;
+
+    fn shade(&self, f: &Fragment<Vec4>) -> Option<Option<(u32, bool)>> {
+        self.0.shade(f)
+    }
+
+    fn primitive_pixel(&self, triangle: u32, front_facing: bool) -> Option<Option<(u32, bool)>> {
+        self.0.primitive_pixel(triangle, front_facing)
+    }
+}
+
+fn faces<const ORDER_FREE: bool>(
+    config: RasterConfig,
+    seed: u64,
+    shader: &Faces<ORDER_FREE>,
+) -> (Buffer2d<Option<(u32, bool)>>, u64) {
+    let (vertices, triangles) = scene(seed, 120);
+    let raster = Rasterizer::new(config);
+    let mut target = Buffer2d::new(333, 217, None);
+    let stats = raster.draw(&vertices, &triangles, shader, None, &mut target);
+    (target, stats.fragments_shaded)
+}
+
+#[test]
+fn a_promised_primitive_pixel_gives_the_per_fragment_pixels() {
+    fn check<const ORDER_FREE: bool>() {
+        let shader = |promise, broken| Faces::<ORDER_FREE> { promise, broken };
+        for seed in 1..4 {
+            for config in configs() {
+                let (promised, n) = faces(config, seed, &shader(true, false));
+                let (reference, n_ref) = faces(config, seed, &shader(false, false));
+                assert_eq!(n, n_ref, "{config:?}");
+                assert!(n_ref > 10_000, "{n_ref} fragments");
+                assert_eq!(promised, reference, "seed {seed} {config:?}");
+                // Both facings on screen unless one is culled.
+                let facing = |front| {
+                    let is = |p: &&Option<(u32, bool)>| matches!(p, Some((_, f)) if *f == front);
+                    reference.as_slice().iter().filter(is).count()
+                };
+                assert_eq!(facing(true) > 1000, config.cull != CullMode::Front);
+                assert_eq!(facing(false) > 1000, config.cull != CullMode::Back);
+                // The promise is what gets stored: a wrong one shows.
+                let (broken, _) = faces(config, seed, &shader(true, true));
+                let differ = broken
+                    .as_slice()
+                    .iter()
+                    .zip(reference.as_slice())
+                    .filter(|(a, b)| a != b)
+                    .count();
+                assert!(differ > 10_000, "{differ}");
+                // Without `PRIMITIVE_PIXEL` nobody asks: the per-fragment pixels.
+                let raster = Rasterizer::new(config);
+                let (vertices, triangles) = scene(seed, 120);
+                let unasked = Unasked(shader(true, true));
+                let mut target = Buffer2d::new(333, 217, None);
+                raster.draw(&vertices, &triangles, &unasked, None, &mut target);
+                assert_eq!(target, reference, "seed {seed} {config:?}");
+            }
+        }
+    }
+    check::<false>();
+    check::<true>();
 }
