@@ -209,12 +209,15 @@ fn project_all(
         .for_each(|(b, out)| project_vertices((b * VERTEX_BLOCK) as u32, out, position, s));
 }
 
-/// Chunks per batch of [`Rasterizer::draw_depth`]: 16 × 4096 triangles,
-/// about 2.6 MB of records, bin words and tile lists, so the tile pass
-/// reads what setup has just written while it is still in the cores'
-/// caches (2 MB of L2 per core here), and the same chunk allocations are
-/// reused batch after batch.
-pub(crate) const DEPTH_BATCH_CHUNKS: usize = 16;
+/// Chunks per batch of [`Rasterizer::draw_depth`]: 64 × 4096 triangles,
+/// about 10 MB of records, bin words and tile lists, so the tile pass
+/// reads what setup has just written while it is still cached, and the
+/// same chunk allocations are reused batch after batch. Measured on
+/// `grid_1m_2px depth` (idle machine, wall clock): 1 thread 16 and 64
+/// chunks alike, −15 % against one batch; 2 threads 64 chunks level with
+/// one batch, 16 chunks +20 %, 4 chunks +60 % (each batch's two parallel
+/// phases cost ≈ 0.4 ms of waiting on two threads).
+pub(crate) const DEPTH_BATCH_CHUNKS: usize = 64;
 
 fn tile_rect(vp: &Viewport, t: usize) -> TileRect {
     let tx = (t % vp.tiles_x as usize) as u32;
@@ -719,7 +722,7 @@ impl Rasterizer {
     /// cleared to [`RasterConfig::clear_depth`], then the triangles are
     /// drawn. `fragments_shaded` stays 0 (there is no fragment stage).
     ///
-    /// Set up and drawn in batches of 16 chunks (64k triangles): each
+    /// Set up and drawn in batches of 64 chunks (256k triangles): each
     /// batch's chunks are set up in parallel, then every tile they touch is
     /// drawn in parallel, its depth carried from batch to batch in `depth`
     /// itself (cleared at a tile's first visit, loaded at later ones), so
