@@ -219,6 +219,47 @@ fn project_all(
 /// phases cost ≈ 0.4 ms of waiting on two threads).
 pub(crate) const DEPTH_BATCH_CHUNKS: usize = 64;
 
+/// The visibility pass of one tile, shared by both deferred draws
+/// (`draw_deferred_x4`, `draw_deferred_per_primitive`): the tile's depth
+/// cleared and its winners reset, then every primitive binned to tile `t`
+/// walked in submission order, the depth test dispatched once per tile,
+/// not per primitive (as in `draw_depth`); `refs` gets the (chunk, index)
+/// of each primitive that was the nearest at some sample when drawn, and
+/// `winner` holds, per pixel, the index into `refs` of the last one.
+/// Evaluates to the tile's rectangle. A macro, not a function: as an
+/// `#[inline(always)]` method the per-primitive route compiled to 4.3 %
+/// more instructions per 1M-triangle flat frame.
+macro_rules! visibility_pass {
+    ($rasterizer:expr, $chunks:expr, $t:expr, $vp:expr, $depth:expr, $winner:expr, $refs:expr) => {{
+        let cfg = $rasterizer.config;
+        $depth.fill(cfg.clear_depth);
+        $winner.fill(NO_WINNER);
+        $refs.clear();
+        let rect = tile_rect($vp, $t);
+        with_depth_test!(cfg.depth_test, T => for_each_prim($chunks, $t, |c, _, i, p| {
+            let mut visit = Visibility {
+                winner: $winner,
+                id: $refs.len() as u32,
+                used: false,
+            };
+            raster_prim_lazy::<T, _>(
+                p,
+                &rect,
+                $vp,
+                $rasterizer.rule,
+                $depth,
+                cfg.depth_write,
+                None,
+                &mut visit,
+            );
+            if visit.used {
+                $refs.push((c, i));
+            }
+        }));
+        rect
+    }};
+}
+
 fn tile_rect(vp: &Viewport, t: usize) -> TileRect {
     let tx = (t % vp.tiles_x as usize) as u32;
     let ty = (t / vp.tiles_x as usize) as u32;
@@ -1060,32 +1101,7 @@ impl Rasterizer {
                         }
                         return 0;
                     }
-                    depth.fill(cfg.clear_depth);
-                    winner.fill(NO_WINNER);
-                    refs.clear();
-                    let rect = tile_rect(&vp, t);
-                    // The depth test is dispatched once per tile, not per
-                    // primitive (as in `draw_depth`).
-                    with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |c, _, i, p| {
-                        let mut visit = Visibility {
-                            winner,
-                            id: refs.len() as u32,
-                            used: false,
-                        };
-                        raster_prim_lazy::<T, _>(
-                            p,
-                            &rect,
-                            &vp,
-                            self.rule,
-                            depth,
-                            cfg.depth_write,
-                            None,
-                            &mut visit,
-                        );
-                        if visit.used {
-                            refs.push((c, i));
-                        }
-                    }));
+                    let rect = visibility_pass!(self, &built.chunks, t, &vp, depth, winner, refs);
                     resolve_tile(
                         &built.chunks,
                         refs,
@@ -1135,7 +1151,6 @@ impl Rasterizer {
             Ok(prepared) => prepared,
             Err(stats) => return stats,
         };
-        let cfg = self.config;
         let mut tiles = TileRows::new(&self.cache);
         stats.fragments_shaded = tiles
             .split(target.as_mut_slice(), &vp)
@@ -1156,31 +1171,7 @@ impl Rasterizer {
                         }
                         return 0;
                     }
-                    depth.fill(cfg.clear_depth);
-                    winner.fill(NO_WINNER);
-                    refs.clear();
-                    let rect = tile_rect(&vp, t);
-                    // The visibility pass of `draw_deferred_x4`.
-                    with_depth_test!(cfg.depth_test, T => for_each_prim(&built.chunks, t, |c, _, i, p| {
-                        let mut visit = Visibility {
-                            winner,
-                            id: refs.len() as u32,
-                            used: false,
-                        };
-                        raster_prim_lazy::<T, _>(
-                            p,
-                            &rect,
-                            &vp,
-                            self.rule,
-                            depth,
-                            cfg.depth_write,
-                            None,
-                            &mut visit,
-                        );
-                        if visit.used {
-                            refs.push((c, i));
-                        }
-                    }));
+                    visibility_pass!(self, &built.chunks, t, &vp, depth, winner, refs);
                     scratch.resolve_tile(&built.chunks, refs, winner, resolve, background, rows)
                 },
             )
