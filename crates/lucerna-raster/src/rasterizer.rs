@@ -183,9 +183,10 @@ pub(crate) fn split_tiles<'s, 'a, P: Send>(
             rows[first + tx * band_h] = seg;
         }
     }
-    let full = (vp.height as usize / tile_h) * tile_h * vp.tiles_x as usize;
-    let last_h = (vp.height as usize % tile_h).max(1);
-    let full = full.min(rows.len());
+    // The full bands' rows come first (at most `height · tiles_x` of them);
+    // a last band of zero rows is an empty tail (chunk size kept ≥ 1).
+    let full = (height / tile_h) * tile_h * tiles_x;
+    let last_h = (height % tile_h).max(1);
     let (head, tail) = rows.split_at_mut(full);
     head.par_chunks_mut(tile_h)
         .chain(tail.par_chunks_mut(last_h))
