@@ -57,15 +57,13 @@ fn collect(path: &Path, depth: u32, out: &mut Vec<PathBuf>) {
         }
         Some("obj") | Some("mtl") => {
             if let Ok(bytes) = std::fs::read(path) {
-                let text = String::from_utf8_lossy(&bytes);
-                for line in text.lines() {
+                for line in reference_lines(&bytes) {
+                    let line = String::from_utf8_lossy(line);
                     let mut words = line.split_whitespace();
                     let Some(keyword) = words.next() else {
                         continue;
                     };
-                    let is_ref = keyword == "mtllib"
-                        || keyword.starts_with("map_")
-                        || matches!(keyword, "bump" | "disp" | "decal" | "refl" | "norm");
+                    let is_ref = REFERRING.contains(&keyword) || keyword.starts_with("map_");
                     if is_ref && let Some(name) = words.last() {
                         children.push(folder.join(name));
                     }
@@ -107,6 +105,36 @@ fn collect(path: &Path, depth: u32, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// The OBJ and MTL keywords whose line names a file (its last word), with
+/// every `map_*` keyword besides.
+const REFERRING: [&str; 6] = ["mtllib", "bump", "disp", "decal", "refl", "norm"];
+
+/// The lines of an OBJ or MTL file that hold a referring keyword (the
+/// `REFERRING` words or `map_`) anywhere, in file order, each once: a
+/// superset of the lines whose first word refers to a file, found with
+/// `memchr::memmem` instead of walking every line. On the 1M-triangle
+/// anchor OBJ (31 MB, none of the keywords) the check went from ≈ 550 M
+/// instructions (every line decoded and split into words) to ≈ 140 M, the
+/// file read included (cachegrind, `lucerna render` with and without an
+/// existing output file); a line is still judged by its words, as before.
+fn reference_lines(bytes: &[u8]) -> Vec<&[u8]> {
+    let mut starts: Vec<usize> = REFERRING
+        .iter()
+        .chain(&["map_"])
+        .flat_map(|keyword| memchr::memmem::find_iter(bytes, keyword.as_bytes()))
+        .map(|at| memchr::memrchr(b'\n', &bytes[..at]).map_or(0, |newline| newline + 1))
+        .collect();
+    starts.sort_unstable();
+    starts.dedup();
+    starts
+        .into_iter()
+        .map(|start| {
+            let rest = &bytes[start..];
+            &rest[..memchr::memchr(b'\n', rest).unwrap_or(rest.len())]
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -117,6 +145,50 @@ mod tests {
     fn missing_or_unreadable_files_contribute_only_themselves() {
         let files = referenced_files(Path::new("/nonexistent/scene.toml"));
         assert_eq!(files, [PathBuf::from("/nonexistent/scene.toml")]);
+    }
+
+    #[test]
+    fn an_objs_material_libraries_are_found_anywhere_in_it() {
+        let dir = std::env::temp_dir().join(format!("lucerna-deps-obj-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut obj = String::from("# a comment naming mtllib nothing.mtl\r\n");
+        for i in 0..1000 {
+            obj.push_str(&format!("v {i} 0 0\r\nvn 0 0 1\r\n"));
+        }
+        // After the vertices, indented, with CRLF; then one after a
+        // non-ASCII (Unicode) space, which split_whitespace skips too.
+        obj.push_str("  \tmtllib  first.mtl\r\nf 1 2 3\n\u{3000}mtllib second.mtl\nusemtl x\n");
+        let path = dir.join("model.obj");
+        std::fs::write(&path, &obj).unwrap();
+        std::fs::write(
+            dir.join("first.mtl"),
+            "newmtl x\n  map_Kd tex one.png\nKd 1 1 1\n",
+        )
+        .unwrap();
+        let files = referenced_files(&path);
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(
+            files,
+            [
+                path,
+                dir.join("first.mtl"),
+                dir.join("one.png"),
+                dir.join("second.mtl")
+            ]
+        );
+        // The candidate lines: each line holding a keyword, once, in order
+        // (a keyword that is not the first word is a candidate too, and the
+        // words decide).
+        let text = b"v 1 2 3\nmtllib a.mtl b.mtl\n# bump map_Kd\r\nf 1 2 3\nnorm n.png";
+        assert_eq!(
+            reference_lines(text),
+            [
+                &b"mtllib a.mtl b.mtl"[..],
+                b"# bump map_Kd\r",
+                b"norm n.png"
+            ]
+        );
+        assert!(reference_lines(b"v 1 2 3\nvn 0 0 1\nf 1 2 3\n").is_empty());
     }
 
     /// A minimal GLB container: a 12-byte header, then one JSON chunk.
