@@ -433,14 +433,8 @@ pub(crate) fn raster_prim<T: DepthFn, F: Visit>(
         false
     };
     if rule_per_sample || (x1 - x0 + 1) * (y1 - y0 + 1) <= BLOCK * BLOCK {
-        if let Some(bounds) = ranked.as_ref().and_then(|r| r.bounds) {
-            // The box's corners bound its samples' depths as a block's do.
-            let rows = (depth_at_row(p, y0), depth_at_row(p, y1));
-            let z = corner_depths(p, rows, x0, x1);
-            if bounds.skips_box::<T>(rect, [x0, y0, x1, y1], z) {
-                return;
-            }
-        }
+        // With bounds, the caller has already asked [`skips_whole`] (the
+        // box's corners bound its samples' depths as a block's do).
         let mut visit = sample_visitor!(T, F, p, rect, depth, depth_write, ranked, on_pass);
         partial(e, [x0, y0, x1, y1], p, rect, &mut visit);
         return;
@@ -816,6 +810,22 @@ impl BlockBounds {
             && T::beyond(z[2], bound)
             && T::beyond(z[3], bound)
     }
+}
+
+/// Whether `p` can skip the tile `rect` whole against `bounds` (see
+/// [`BlockBounds`]): its pixel box in the tile is empty, or the box's four
+/// corner depths lie beyond the bound of every block the box touches (the
+/// box's corners bound its samples' depths as a block's corners do). Asked
+/// before anything else is set up for the primitive (its [`Edges`], its
+/// vertices), so a back face hidden behind the front faces costs only
+/// this; where it is `false`, [`raster_prim`] still skips block by block.
+#[inline(always)]
+pub(crate) fn skips_whole<T: DepthFn>(p: &Prim, rect: &TileRect, bounds: &BlockBounds) -> bool {
+    let Some(b @ [x0, y0, x1, y1]) = pixel_bounds_in(p, rect) else {
+        return true;
+    };
+    let rows = (depth_at_row(p, y0), depth_at_row(p, y1));
+    bounds.skips_box::<T>(rect, b, corner_depths(p, rows, x0, x1))
 }
 
 /// Depth test and fragment hand-off of one covered sample.

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::buffer::Buffer2d;
 use crate::raster::{
     BlockBounds, DepthFn, EdgeRule, Edges, Ranked, RowSamples, TILE_PIXELS, TileRect, Visit,
-    Weights, front_facing, lane_count, raster_prim, raster_prim_lazy, with_depth_test,
+    Weights, front_facing, lane_count, raster_prim, raster_prim_lazy, skips_whole, with_depth_test,
 };
 use crate::setup::{
     CHUNK, Chunk, ClipInfo, Prim, ProjectedVertex, SetupState, TILE_H, TILE_W, Viewport,
@@ -1020,8 +1020,13 @@ impl Rasterizer {
                         rank += 1.0;
                         if front_facing(p) == front {
                             fronts += usize::from(front);
-                            let ranks = &mut ranks[..];
                             let bounds = bounds.as_ref();
+                            if let Some(b) = bounds
+                                && skips_whole::<T>(p, &rect, b)
+                            {
+                                return;
+                            }
+                            let ranks = &mut ranks[..];
                             draw(
                                 chunk,
                                 p,
