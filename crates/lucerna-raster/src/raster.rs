@@ -588,7 +588,9 @@ fn row8<T: DepthFn, F: Visit>(
     );
     let mut lo = T::passes4(z_lo, s_lo);
     let mut hi = T::passes4(z_hi, s_hi);
-    if let Some(r) = &ranked {
+    if let Some(r) = &ranked
+        && r.ties
+    {
         // Ties go to the earlier submission (see [`Ranked`]).
         let ranks = &r.ranks[row..row + 8];
         let rank = Vec4::splat(r.rank);
@@ -616,28 +618,44 @@ fn row8<T: DepthFn, F: Visit>(
         lane_step,
     });
     if depth_write {
-        if kept == 0xff {
-            *stored = z;
-        } else {
-            for k in 0..8 {
-                if kept & (1 << k) != 0 {
-                    stored[k] = z[k];
-                }
-            }
-        }
+        // The kept lanes' new values, the others' old bits, four lanes per
+        // select (no branch per lane).
+        let (keep_lo, keep_hi) = (lane_mask(kept), lane_mask(kept >> 4));
+        Vec4::select(keep_lo, z_lo, s_lo).write_to_slice(&mut stored[..4]);
+        Vec4::select(keep_hi, z_hi, s_hi).write_to_slice(&mut stored[4..]);
         if let Some(r) = ranked {
-            let ranks: &mut [f32; 8] = (&mut r.ranks[row..row + 8]).try_into().expect("8 lanes");
-            if kept == 0xff {
-                *ranks = [r.rank; 8];
-            } else {
-                for k in 0..8 {
-                    if kept & (1 << k) != 0 {
-                        ranks[k] = r.rank;
-                    }
-                }
-            }
+            let ranks = &mut r.ranks[row..row + 8];
+            let rank = Vec4::splat(r.rank);
+            let old = (Vec4::from_slice(&ranks[..4]), Vec4::from_slice(&ranks[4..]));
+            Vec4::select(keep_lo, rank, old.0).write_to_slice(&mut ranks[..4]);
+            Vec4::select(keep_hi, rank, old.1).write_to_slice(&mut ranks[4..]);
         }
     }
+}
+
+/// Lane `k` of [`lane_mask`]`(bits)` is 1.0 where bit `k` of `bits` (of
+/// the low four) is set, else 0.0.
+const LANE_MASKS: [Vec4; 16] = {
+    let mut masks = [Vec4::ZERO; 16];
+    let mut bits = 0;
+    while bits < 16 {
+        let lane = [0.0, 1.0];
+        masks[bits] = Vec4::new(
+            lane[bits & 1],
+            lane[(bits >> 1) & 1],
+            lane[(bits >> 2) & 1],
+            lane[(bits >> 3) & 1],
+        );
+        bits += 1;
+    }
+    masks
+};
+
+/// The low four bits of `bits` as a lane mask (lane `k`: bit `k`): one
+/// table load and one compare.
+#[inline(always)]
+fn lane_mask(bits: u8) -> BVec4A {
+    LANE_MASKS[usize::from(bits & 15)].cmpeq(Vec4::ONE)
 }
 
 /// The tile's submission ranks, for drawing its primitives out of
@@ -659,6 +677,12 @@ pub(crate) struct Ranked<'a> {
     pub ranks: &'a mut [f32],
     /// The rank of the primitive being drawn.
     pub rank: f32,
+    /// Whether a stored rank may be later than [`rank`](Self::rank), so
+    /// that a tie in depth can pass. `false` while a tile's front faces are
+    /// drawn (first, in submission order): every stored rank is then 0 or an
+    /// earlier front face's, a tie never passes, and the rows skip the rank
+    /// comparison (the ranks are still stored for the back faces).
+    pub ties: bool,
     /// Bounds on the tile's stored depths that hold until the end of the
     /// tile (the back-face pass of an `ORDER_FREE` draw): 8×8 blocks the
     /// primitive lies beyond are skipped.
@@ -846,8 +870,7 @@ fn visit_sample<T: DepthFn, F: Visit>(
     let z = depth_in_row(p, row_depth, x);
     let idx = (row + (x - rect.x0) as usize) & (TILE_PIXELS - 1);
     let passes = match &ranked {
-        None => T::passes(z, depth[idx]),
-        Some(r) => {
+        Some(r) if r.ties => {
             let stored_rank = r.ranks[idx & (TILE_PIXELS - 1)];
             #[cfg(test)]
             let earlier = if r.later_ties_win {
@@ -859,6 +882,7 @@ fn visit_sample<T: DepthFn, F: Visit>(
             let earlier = r.rank < stored_rank;
             T::passes(z, depth[idx]) || (z == depth[idx] && earlier)
         }
+        _ => T::passes(z, depth[idx]),
     };
     if passes && on_pass.sample(idx, x, y, z, edges) && depth_write {
         depth[idx] = z;

@@ -1015,6 +1015,12 @@ impl Rasterizer {
                         let tile_bounds = tile_bounds.with_variant(self.bounds);
                         bounds = Some(tile_bounds);
                     }
+                    // The front faces come first and in order: no tie of
+                    // theirs can pass (see [`Ranked::ties`]). Test builds:
+                    // the broken later-ties-win variant compares everywhere.
+                    let ties = !front;
+                    #[cfg(test)]
+                    let ties = ties || self.later_ties_win;
                     let mut rank = 0.0f32;
                     for_each_prim(chunks, t, |_, chunk, _, p| {
                         rank += 1.0;
@@ -1034,6 +1040,7 @@ impl Rasterizer {
                                     ranks,
                                     rank,
                                     bounds,
+                                    ties,
                                     #[cfg(test)]
                                     later_ties_win: self.later_ties_win,
                                 }),
