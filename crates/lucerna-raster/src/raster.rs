@@ -870,7 +870,8 @@ fn visit_sample<T: DepthFn, F: Visit>(
     let z = depth_in_row(p, row_depth, x);
     let idx = (row + (x - rect.x0) as usize) & (TILE_PIXELS - 1);
     let passes = match &ranked {
-        Some(r) if r.ties => {
+        None => T::passes(z, depth[idx]),
+        Some(r) => {
             let stored_rank = r.ranks[idx & (TILE_PIXELS - 1)];
             #[cfg(test)]
             let earlier = if r.later_ties_win {
@@ -882,7 +883,6 @@ fn visit_sample<T: DepthFn, F: Visit>(
             let earlier = r.rank < stored_rank;
             T::passes(z, depth[idx]) || (z == depth[idx] && earlier)
         }
-        _ => T::passes(z, depth[idx]),
     };
     if passes && on_pass.sample(idx, x, y, z, edges) && depth_write {
         depth[idx] = z;
