@@ -618,8 +618,15 @@ fn row8<T: DepthFn, F: Visit>(
         lane_step,
     });
     if depth_write {
-        // The kept lanes' new values, the others' old bits, four lanes per
-        // select (no branch per lane).
+        if kept == 0xff {
+            *stored = z;
+            if let Some(r) = ranked {
+                r.ranks[row..row + 8].fill(r.rank);
+            }
+            return;
+        }
+        // A partly kept row: the kept lanes' new values, the others' old
+        // bits, four lanes per select (no branch per lane).
         let (keep_lo, keep_hi) = (lane_mask(kept), lane_mask(kept >> 4));
         Vec4::select(keep_lo, z_lo, s_lo).write_to_slice(&mut stored[..4]);
         Vec4::select(keep_hi, z_hi, s_hi).write_to_slice(&mut stored[4..]);
