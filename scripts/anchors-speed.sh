@@ -11,7 +11,7 @@ set -euo pipefail
 : "${ANCHORS:?set ANCHORS to the anchors working copy}"
 root=$(cd "$(dirname "$0")/.." && pwd)
 cargo build --release -p lucerna --manifest-path "$root/Cargo.toml" >/dev/null
-lucerna="$root/target/release/lucerna"
+lucerna="${CARGO_TARGET_DIR:-$root/target}/release/lucerna"
 stats=$(mktemp)
 trap 'rm -f "$stats" /tmp/anchors-speed.png' EXIT
 cd "$ANCHORS"
