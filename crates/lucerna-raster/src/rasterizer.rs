@@ -220,43 +220,127 @@ fn project_all(
 /// phases cost ≈ 0.4 ms of waiting on two threads).
 pub(crate) const DEPTH_BATCH_CHUNKS: usize = 64;
 
+/// One primitive of the visibility pass: drawn with `ranked` into `depth`,
+/// `winner` set at each sample where it is the nearest so far, and its
+/// (chunk, index) pushed onto `refs` if it won one. A macro, not a closure
+/// shared by the pass's two walks: the plain walk must see `None` as a
+/// constant (a shared closure took 1M flat from 842 to 905 M instructions
+/// per frame).
+macro_rules! record_winner {
+    (($t:ty, $winner:expr, $refs:expr, $rect:expr, $vp:expr, $rule:expr, $write:expr),
+     $c:expr, $i:expr, $p:expr, $ranked:expr, $depth:expr $(,)?) => {{
+        let mut visit = Visibility {
+            winner: &mut *$winner,
+            id: $refs.len() as u32,
+            used: false,
+        };
+        raster_prim_lazy::<$t, _>($p, $rect, $vp, $rule, $depth, $write, $ranked, &mut visit);
+        if visit.used {
+            $refs.push(($c, $i));
+        }
+    }};
+}
+
 /// The visibility pass of one tile, shared by both deferred draws
 /// (`draw_deferred_x4`, `draw_deferred_per_primitive`): the tile's depth
 /// cleared and its winners reset, then every primitive binned to tile `t`
-/// walked in submission order, the depth test dispatched once per tile,
-/// not per primitive (as in `draw_depth`); `refs` gets the (chunk, index)
-/// of each primitive that was the nearest at some sample when drawn, and
-/// `winner` holds, per pixel, the index into `refs` of the last one.
-/// Evaluates to the tile's rectangle. A macro, not a function: as an
+/// walked, the depth test dispatched once per tile, not per primitive (as
+/// in `draw_depth`); `refs` gets the (chunk, index) of each primitive that
+/// was the nearest at some sample when drawn, and `winner` holds, per
+/// pixel, the index into `refs` of the last one. With depth writes and a
+/// strict test (`Less`/`Greater`) the front faces are walked first and the
+/// back faces after them, as `draw` does for `ORDER_FREE` shaders: ties in
+/// depth go to the earlier submission through the tile-local `ranks`, so
+/// every pixel's winner is the one submission order gives, and a back face
+/// whose box the front faces already hide is skipped before its set-up
+/// (`skips_whole`; 528 and 80k Phong −4.7 / −4.8 % instructions per
+/// frame). Otherwise the walk is in submission order. `refs` is in walk
+/// order. Evaluates to the tile's rectangle. A macro, not a function: as an
 /// `#[inline(always)]` method the per-primitive route compiled to 4.3 %
 /// more instructions per 1M-triangle flat frame.
 macro_rules! visibility_pass {
-    ($rasterizer:expr, $chunks:expr, $t:expr, $vp:expr, $depth:expr, $winner:expr, $refs:expr) => {{
-        let cfg = $rasterizer.config;
+    ($rasterizer:expr, $chunks:expr, $t:expr, $vp:expr, $depth:expr, $winner:expr, $refs:expr, $ranks:expr) => {{
+        let rasterizer = $rasterizer;
+        let cfg = rasterizer.config;
         $depth.fill(cfg.clear_depth);
         $winner.fill(NO_WINNER);
         $refs.clear();
         let rect = tile_rect($vp, $t);
-        with_depth_test!(cfg.depth_test, T => for_each_prim($chunks, $t, |c, _, i, p| {
-            let mut visit = Visibility {
-                winner: $winner,
-                id: $refs.len() as u32,
-                used: false,
-            };
-            raster_prim_lazy::<T, _>(
-                p,
-                &rect,
-                $vp,
-                $rasterizer.rule,
-                $depth,
-                cfg.depth_write,
-                None,
-                &mut visit,
-            );
-            if visit.used {
-                $refs.push((c, i));
+        // As `draw`'s `ORDER_FREE` shaders: which primitive is nearest at a
+        // pixel does not depend on the order they are drawn in once ties in
+        // depth go to the earlier submission (ranks), so front faces go
+        // first and back faces then skip what the front faces hide.
+        // Only where the tile's primitives are not tiny (fewer than one per
+        // 4 pixels of the tile): tiny back faces cost less to walk than the
+        // second walk and the ranks (the 1M sphere: +3 % instructions).
+        let reorder = cfg.depth_write
+            && matches!(cfg.depth_test, DepthTest::Less | DepthTest::Greater)
+            && tile_prim_count($chunks, $t) < TILE_PIXELS / 4;
+        with_depth_test!(cfg.depth_test, T => {
+            let winner = &mut *$winner;
+            let refs = &mut *$refs;
+            if reorder {
+                let ranks = &mut *$ranks;
+                ranks.clear();
+                ranks.resize(TILE_PIXELS, 0.0);
+                let mut fronts = 0usize;
+                let mut bounds = None;
+                for front in [true, false] {
+                    if !front {
+                        if fronts == tile_prim_count($chunks, $t) {
+                            break;
+                        }
+                        let least = cfg.depth_test == DepthTest::Greater;
+                        let tile_bounds = BlockBounds::new($depth, least);
+                        #[cfg(test)]
+                        let tile_bounds = tile_bounds.with_variant(rasterizer.bounds);
+                        bounds = Some(tile_bounds);
+                    }
+                    let ties = !front;
+                    #[cfg(test)]
+                    let ties = ties || rasterizer.later_ties_win;
+                    let mut rank = 0.0f32;
+                    for_each_prim($chunks, $t, |c, _, i, p| {
+                        rank += 1.0;
+                        if front_facing(p) == front {
+                            fronts += usize::from(front);
+                            let bounds = bounds.as_ref();
+                            if let Some(b) = bounds
+                                && skips_whole::<T>(p, &rect, b)
+                            {
+                                return;
+                            }
+                            record_winner!(
+                                (T, winner, refs, &rect, $vp, rasterizer.rule, cfg.depth_write),
+                                c,
+                                i,
+                                p,
+                                Some(Ranked {
+                                    ranks: &mut ranks[..],
+                                    rank,
+                                    bounds,
+                                    ties,
+                                    #[cfg(test)]
+                                    later_ties_win: rasterizer.later_ties_win,
+                                }),
+                                $depth,
+                            );
+                        }
+                    });
+                }
+            } else {
+                for_each_prim($chunks, $t, |c, _, i, p| {
+                    record_winner!(
+                        (T, winner, refs, &rect, $vp, rasterizer.rule, cfg.depth_write),
+                        c,
+                        i,
+                        p,
+                        None,
+                        $depth,
+                    )
+                });
             }
-        }));
+        });
         rect
     }};
 }
@@ -1105,16 +1189,18 @@ impl Rasterizer {
                         vec![0.0f32; TILE_PIXELS],
                         vec![NO_WINNER; TILE_PIXELS],
                         Vec::<(u32, u32)>::new(),
+                        Vec::<f32>::new(),
                     )
                 },
-                |(depth, winner, refs), (t, rows)| {
+                |(depth, winner, refs, ranks), (t, rows)| {
                     if tile_is_empty(&built.chunks, t) {
                         for row in rows.iter_mut() {
                             row.fill(background);
                         }
                         return 0;
                     }
-                    let rect = visibility_pass!(self, &built.chunks, t, &vp, depth, winner, refs);
+                    let rect =
+                        visibility_pass!(self, &built.chunks, t, &vp, depth, winner, refs, ranks);
                     resolve_tile(
                         &built.chunks,
                         refs,
@@ -1174,17 +1260,18 @@ impl Rasterizer {
                         vec![0.0f32; TILE_PIXELS],
                         vec![NO_WINNER; TILE_PIXELS],
                         Vec::<(u32, u32)>::new(),
+                        Vec::<f32>::new(),
                         PerPrimitive::default(),
                     )
                 },
-                |(depth, winner, refs, scratch), (t, rows)| {
+                |(depth, winner, refs, ranks, scratch), (t, rows)| {
                     if tile_is_empty(&built.chunks, t) {
                         for row in rows.iter_mut() {
                             row.fill(background);
                         }
                         return 0;
                     }
-                    visibility_pass!(self, &built.chunks, t, &vp, depth, winner, refs);
+                    visibility_pass!(self, &built.chunks, t, &vp, depth, winner, refs, ranks);
                     scratch.resolve_tile(&built.chunks, refs, winner, resolve, background, rows)
                 },
             )

@@ -196,3 +196,62 @@ fn front_faces_first_gives_the_submission_order_pixels() {
     let differ = differing(&ordered, &broken);
     assert!(differ > 1000, "{differ}");
 }
+
+/// The visibility pass of the deferred draws also walks a tile's front
+/// faces before its back faces (with a strict test and depth writes): its
+/// winner at every pixel is the triangle the forward draw in submission
+/// order keeps, ties in depth between twins included, and its barycentrics
+/// and depth those of that triangle.
+#[test]
+fn the_visibility_pass_keeps_the_submission_order_winners() {
+    let mut covered_total = 0;
+    for seed in 1..4 {
+        for config in configs() {
+            let (forward, _) = draw(config, seed, &Recorder::<false>);
+            let deferred = visible(Rasterizer::new(config), seed);
+            let mut covered = 0;
+            for (f, d) in forward.as_slice().iter().zip(deferred.as_slice()) {
+                assert_eq!(
+                    f.map(|(_, _, triangle, front)| (triangle, front)),
+                    d.map(|v| (v.triangle, v.front_facing)),
+                    "seed {seed} {config:?}"
+                );
+                if let (Some((_, depth, _, _)), Some(v)) = (f, d) {
+                    assert_eq!(depth.to_bits(), v.depth.to_bits());
+                    covered += 1;
+                }
+            }
+            covered_total += covered;
+        }
+    }
+    assert!(covered_total > 300_000, "{covered_total} pixels compared");
+    // The tie rule matters here too: with ties won by the later
+    // submission the twins' pixels change.
+    let sound = visible(Rasterizer::new(RasterConfig::default()), 1);
+    let broken = visible(
+        Rasterizer::new(RasterConfig::default()).with_later_ties_win(),
+        1,
+    );
+    let differ = sound
+        .as_slice()
+        .iter()
+        .zip(broken.as_slice())
+        .filter(|(a, b)| a.map(|v| v.triangle) != b.map(|v| v.triangle))
+        .count();
+    assert!(differ > 1000, "{differ}");
+}
+
+/// The deferred draw of `scene(seed, 160)`: each pixel's [`Visible`].
+fn visible(raster: Rasterizer, seed: u64) -> Buffer2d<Option<crate::Visible>> {
+    let (vertices, triangles) = scene(seed, 160);
+    let positions: Vec<Vec4> = vertices.iter().map(|v| v.position).collect();
+    let mut target = Buffer2d::new(331, 219, None);
+    raster.draw_deferred(
+        &positions,
+        &triangles,
+        &|_, _, v: &crate::Visible| Some(*v),
+        None,
+        &mut target,
+    );
+    target
+}
